@@ -38,3 +38,59 @@ def make_trace(theta, omega, tau, dt=0.1):
     t = np.arange(len(theta)) * dt
     return Trace.from_arrays(t, theta, np.asarray(tau, float), np.asarray(omega, float),
                              name="hand")
+
+
+class CliOutcome:
+    """What one in-process ``sbwopt`` call did: exit status, stdout, stderr, peak memory."""
+
+    def __init__(self, status: int, out: str, err: str, peak_bytes: int):
+        self.status = status
+        self.out = out
+        self.err = err
+        self.peak_bytes = peak_bytes
+
+    def assert_one_line_error(self, *fragments: str) -> str:
+        """Exit 2 with exactly one ``error:`` line on stderr containing every fragment."""
+        lines = [ln for ln in self.err.splitlines() if ln.strip()]
+        assert self.status == 2, (self.status, self.err[-2000:])
+        assert len(lines) == 1, self.err[-2000:]
+        assert lines[0].startswith("error: "), lines[0]
+        assert "Traceback" not in self.err
+        for frag in fragments:
+            assert frag in lines[0], (frag, lines[0])
+        return lines[0]
+
+
+@pytest.fixture
+def guarded_cli(capsys):
+    """Run ``sbwopt.cli.main(argv)`` in this process under a hang guard and a memory probe.
+
+    A call still running after ``limit_s`` seconds (5 by default) fails the test
+    with a ``TimeoutError`` (SIGALRM); ``peak_bytes`` is the peak of Python
+    allocations during the call (tracemalloc), so a loader that expands a small
+    hostile file into a huge object shows up.  Returns a :class:`CliOutcome`.
+    """
+    import signal
+    import tracemalloc
+
+    from sbwopt.cli import main
+
+    def run(argv, limit_s: float = 5.0) -> CliOutcome:
+        def _hang(signum, frame):
+            raise TimeoutError(f"sbwopt {' '.join(map(str, argv))} ran past {limit_s} s")
+
+        capsys.readouterr()
+        old = signal.signal(signal.SIGALRM, _hang)
+        tracemalloc.start()
+        signal.setitimer(signal.ITIMER_REAL, limit_s)
+        try:
+            status = main([str(a) for a in argv])
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+            _, peak = tracemalloc.get_traced_memory()
+            tracemalloc.stop()
+        cap = capsys.readouterr()
+        return CliOutcome(status, cap.out, cap.err, peak)
+
+    return run
