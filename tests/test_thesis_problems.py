@@ -1,4 +1,4 @@
-"""The committed thesis problems: format, envelope, and bit-for-bit regeneration."""
+"""The committed thesis problems: format, envelope, and regeneration to the stored precision."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from sbwopt.manoeuvre.thesis import (
     THESIS_RUNS,
     envelope_violations,
     measure,
+    regeneration_mismatch,
     speed_rates,
     thesis_trace,
     thesis_vehicle,
@@ -79,11 +80,15 @@ def test_envelope_check_reports_violations(measures):
     assert lines == [f"{first.filename}: peak |torque| = 9.000 N*m is outside [3.5, 5.5]"]
 
 
-def test_regenerating_a_run_reproduces_its_file_byte_for_byte(folder, tmp_path):
+def test_regenerating_a_run_reproduces_its_file_to_the_stored_precision(folder):
     run = THESIS_RUNS[5]  # 64 km/h, run 2
-    out = tmp_path / run.filename
-    thesis_trace(run).save_csv(out)
-    assert out.read_bytes() == (folder / run.filename).read_bytes()
+    stored = load_trace(folder / run.filename)
+    fresh = thesis_trace(run)
+    assert regeneration_mismatch(stored, fresh) is None
+    # the file keeps 10 significant digits: far tighter than any model change
+    for key, val in stored.channels().items():
+        np.testing.assert_allclose(val, fresh.channels()[key], rtol=1e-9,
+                                   atol=1e-9 * np.max(np.abs(val)))
 
 
 def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_path, capsys):
@@ -93,23 +98,80 @@ def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_pa
     assert main(["simulate", "--manoeuvre", "highway-lane-change", "--speed-kph", "97",
                  "--seed", "3", "--vehicle", str(vehicle_file), "-o", str(out)]) == 0
     capsys.readouterr()
-    assert out.read_bytes() == (folder / "highway-lane-change_97kph_run3.csv").read_bytes()
+    shipped = load_trace(folder / "highway-lane-change_97kph_run3.csv")
+    assert regeneration_mismatch(load_trace(out), shipped) is None
 
 
 def test_problems_check_command(folder, capsys):
     assert main(["problems", "thesis", "--check", str(folder)]) == 0
     out = capsys.readouterr().out
-    assert "identical to a fresh generation and inside the thesis envelope" in out
+    assert "match a fresh generation (relative 1e-09) and sit inside the thesis envelope" in out
     assert "| 97 |" in out
 
 
-def test_problems_check_finds_a_changed_file(folder, tmp_path, capsys):
+def _copy_set(folder, dest):
     for run in THESIS_RUNS:
-        (tmp_path / run.filename).write_bytes((folder / run.filename).read_bytes())
+        (dest / run.filename).write_bytes((folder / run.filename).read_bytes())
+
+
+def _rewrite(path, transform):
+    """Rewrite a trace file with ``transform(column_name, values)`` applied to each channel."""
+    tr = load_trace(path)
+    cols = {k: transform(k, np.asarray(v, float)) for k, v in tr.channels().items()}
+    head = ",".join(cols)
+    rows = np.column_stack(list(cols.values()))
+    path.write_text(head + "\n" + "\n".join(",".join(f"{x:.17g}" for x in r) for r in rows)
+                    + "\n")
+
+
+def test_problems_check_accepts_last_digit_drift_of_newer_libraries(folder, tmp_path, capsys):
+    # what a newer numpy/scipy does: every value moved by a few parts in 1e11 (and the
+    # text of every number changed); byte-for-byte comparison refused such a set
+    _copy_set(folder, tmp_path)
+    rng = np.random.default_rng(0)
+    victim = tmp_path / THESIS_RUNS[2].filename
+    _rewrite(victim, lambda k, v: v if k == "time_s" else
+             v * (1 + 3e-11 * rng.standard_normal(v.shape)))
+    assert victim.read_bytes() != (folder / THESIS_RUNS[2].filename).read_bytes()
+    assert main(["problems", "thesis", "--check", str(tmp_path)]) == 0
+    capsys.readouterr()
+
+
+def test_problems_check_finds_a_changed_file(folder, tmp_path, capsys):
+    _copy_set(folder, tmp_path)
     victim = tmp_path / THESIS_RUNS[-1].filename
-    victim.write_text(victim.read_text().replace("0.01,", "0.0100001,", 1))
+    # one torque sample moved by 1e-6 relative: a thousand times the tolerance
+    tr = load_trace(victim)
+    i = int(np.argmax(np.abs(tr.torque_nm)))
+    _rewrite(victim, lambda k, v: np.where(np.arange(v.size) == i, v * (1 + 1e-6), v)
+             if k == "torque_nm" else v)
     assert main(["problems", "thesis", "--check", str(tmp_path)]) == 2
-    assert f"error: {victim}: differs from a fresh generation" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"error: {victim}: differs from a fresh generation: torque_nm at sample {i + 1}" in err
+    # the advice never is to overwrite the folder that was checked
+    assert f"--out {tmp_path}" not in err and "another folder" in err
+
+
+def test_problems_check_refuses_a_missing_file(folder, tmp_path, capsys):
+    _copy_set(folder, tmp_path)
+    (tmp_path / THESIS_RUNS[0].filename).unlink()
+    assert main(["problems", "thesis", "--check", str(tmp_path)]) == 2
+    assert "problem file missing" in capsys.readouterr().err
+
+
+def test_regeneration_mismatch_scales_to_each_channel():
+    from sbwopt.trace import Trace
+
+    t = np.arange(5) * 0.01
+    base = Trace.from_arrays(t, np.array([0.0, 0.1, 0.2, 0.1, 0.0]),
+                             np.array([1.0, -2.0, 0.0, 2.0, 4.0]), name="a")
+    # 1e-10 of the channel's largest value on a zero sample is round-off, 1e-8 is not
+    near = Trace.from_arrays(t, base.steer_angle_rad, base.torque_nm + [0, 0, 4e-10, 0, 0],
+                             base.steer_rate_rad_s, name="b")
+    far = Trace.from_arrays(t, base.steer_angle_rad, base.torque_nm + [0, 0, 4e-8, 0, 0],
+                            base.steer_rate_rad_s, name="c")
+    assert regeneration_mismatch(near, base) is None
+    assert regeneration_mismatch(far, base).startswith("torque_nm at sample 3 is 4e-08")
 
 
 def test_problems_out_writes_the_set(tmp_path, capsys):

@@ -2,14 +2,14 @@
 
 Writes the twelve runs of :mod:`sbwopt.manoeuvre.thesis` (4 each at 48, 64 and
 97 km/h) and prints their envelope.  ``--check DIR`` regenerates them in
-memory instead and verifies that the files in DIR are identical byte for byte
-and sit in the thesis envelope (exit status 2 if not).
+memory instead and verifies that the numbers in DIR match it to a relative 1e-9
+(never bytes: newer numpy/scipy releases move the last digits) and sit in the
+thesis envelope (exit status 2 if not).
 """
 
 from __future__ import annotations
 
 import argparse
-import tempfile
 from pathlib import Path
 
 from ..errors import InputFileError, UsageError
@@ -24,7 +24,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--out", metavar="DIR", help="folder to write the trace CSVs to")
     g.add_argument("--check", metavar="DIR",
-                   help="verify the CSVs in DIR against a fresh generation and the envelope")
+                   help="verify the CSVs in DIR against a fresh generation (relative 1e-9) and the "
+                   "envelope")
     p.add_argument("--vehicle", metavar="FILE",
                    help="vehicle YAML (default: the thesis Accord with the calibrated assist)")
     p.set_defaults(func=run)
@@ -65,9 +66,12 @@ def envelope_table(measures) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the command."""
     from ..manoeuvre.thesis import (
+        REGENERATION_RTOL,
         THESIS_RUNS,
         envelope_violations,
         measure,
+        regeneration_mismatch,
+        thesis_trace,
         thesis_vehicle,
         write_thesis_problems,
     )
@@ -87,22 +91,25 @@ def run(args: argparse.Namespace) -> int:
             print(f"outside the thesis envelope: {line}")
         return 0
     folder = Path(args.check)
-    with tempfile.TemporaryDirectory() as tmp:
-        write_thesis_problems(tmp, vehicle)
-        for run in THESIS_RUNS:
-            mine = folder / run.filename
-            if not mine.is_file():
-                raise InputFileError("problem file missing", str(mine),
-                                     f"regenerate with sbwopt problems thesis --out {folder}")
-            if mine.read_bytes() != (Path(tmp) / run.filename).read_bytes():
-                raise InputFileError("differs from a fresh generation", str(mine),
-                                     f"regenerate with sbwopt problems thesis --out {folder}")
+    for run in THESIS_RUNS:
+        mine = folder / run.filename
+        if not mine.is_file():
+            raise InputFileError("problem file missing", str(mine),
+                                 "check the folder, or write a new set to another folder with "
+                                 "sbwopt problems thesis --out DIR")
+        stored = load_trace(mine)
+        diff = regeneration_mismatch(stored, thesis_trace(run, vehicle))
+        if diff is not None:
+            raise InputFileError(f"differs from a fresh generation: {diff}", str(mine),
+                                 "the model or its settings changed; write a new set to "
+                                 "another folder with sbwopt problems thesis --out DIR and "
+                                 "compare it (docs/problems.md)")
     measures = {run: measure(load_trace(folder / run.filename)) for run in THESIS_RUNS}
     print(envelope_table(measures))
     bad = envelope_violations(measures)
     if bad:
         raise InputFileError(f"{len(bad)} envelope violation(s), first: {bad[0]}", str(folder),
                              "recalibrate the driver or the assist (docs/problems.md)")
-    print(f"{folder}: {len(THESIS_RUNS)} runs identical to a fresh generation and inside the "
-          "thesis envelope")
+    print(f"{folder}: {len(THESIS_RUNS)} runs match a fresh generation (relative "
+          f"{REGENERATION_RTOL:g}) and sit inside the thesis envelope")
     return 0

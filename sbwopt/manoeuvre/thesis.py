@@ -25,7 +25,8 @@ from .simulate import simulate_manoeuvre
 
 __all__ = ["ThesisRun", "Envelope", "RunMeasures", "THESIS_RUNS", "THESIS_ENVELOPE",
            "TABLE4_RATE_NM_PER_DEG", "thesis_vehicle", "thesis_trace", "write_thesis_problems",
-           "measure", "regression_rate_nm_per_deg", "envelope_violations", "speed_rates"]
+           "measure", "regression_rate_nm_per_deg", "envelope_violations", "speed_rates",
+           "REGENERATION_RTOL", "regeneration_mismatch"]
 
 #: Table 4: average spring slope per speed, N·m/deg
 TABLE4_RATE_NM_PER_DEG = {48: 0.102, 64: 0.129, 97: 0.280}
@@ -33,6 +34,10 @@ TABLE4_RATE_NM_PER_DEG = {48: 0.102, 64: 0.129, 97: 0.280}
 RUNS_PER_SPEED = 4
 #: sample rate of the problems, Hz
 SAMPLE_RATE_HZ = 100.0
+#: relative tolerance of the regeneration check: the files hold 10 significant digits
+#: (half a unit in the last place is at most 5e-10 of a value), and newer numpy/scipy
+#: releases move the generated numbers in about the 11th digit
+REGENERATION_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -251,3 +256,41 @@ def envelope_violations(measures: dict[ThesisRun, RunMeasures],
         out.append("the mean regression rate does not rise with speed: " +
                    ", ".join(f"{k} km/h {rates[k]:.4f}" for k in sorted(rates)))
     return out
+
+
+def regeneration_mismatch(stored: Trace, fresh: Trace, rtol: float = REGENERATION_RTOL
+                          ) -> str | None:
+    """Where a stored trace departs from a fresh generation beyond ``rtol``, or ``None``.
+
+    Sample ``i`` of a channel ``x`` matches when
+    ``|stored[i] - fresh[i]| <= rtol * max(|fresh[i]|, max|fresh|)``: relative to the
+    value, with a floor at the channel's own scale so that samples near a zero
+    crossing are not held to an absolute precision the file cannot store.
+
+    Parameters
+    ----------
+    stored, fresh : Trace
+        The trace read back from its file, and the same run generated now.
+    rtol : float
+        Relative tolerance.
+
+    Returns
+    -------
+    str or None
+        The first difference (channel, 1-based sample, both values), or ``None``.
+    """
+    a, b = stored.channels(), fresh.channels()
+    if list(a) != list(b):
+        return f"columns {', '.join(a)} differ from the generated {', '.join(b)}"
+    if stored.n != fresh.n:
+        return f"{stored.n} samples, a fresh generation has {fresh.n}"
+    for name, x in a.items():
+        y = np.asarray(b[name], float)
+        x = np.asarray(x, float)
+        scale = float(np.max(np.abs(y))) if y.size else 0.0
+        bad = np.abs(x - y) > rtol * np.maximum(np.abs(y), scale)
+        if bad.any():
+            i = int(np.argmax(bad))
+            return (f"{name} at sample {i + 1} is {x[i]:.10g}, a fresh generation gives "
+                    f"{y[i]:.10g} (relative tolerance {rtol:g})")
+    return None
