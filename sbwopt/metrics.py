@@ -116,6 +116,15 @@ def compute_metrics(torque_req_nm: np.ndarray, spring_torque_nm: np.ndarray,
     cost_usd, mass_kg : float
         Totals over the parts present.
     """
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow gives inf: checked by callers
+        return _metrics(torque_req_nm, spring_torque_nm, brake_torque_nm, motor_torque_nm,
+                        brake_current_a, motor_current_a, dt_s, brake_resistance_ohm,
+                        motor_resistance_ohm, cost_usd, mass_kg)
+
+
+def _metrics(torque_req_nm, spring_torque_nm, brake_torque_nm, motor_torque_nm,
+             brake_current_a, motor_current_a, dt_s, brake_resistance_ohm,
+             motor_resistance_ohm, cost_usd, mass_kg) -> Metrics:
     sbw = spring_torque_nm + brake_torque_nm + motor_torque_nm
     err = torque_req_nm - sbw
     p_b = brake_resistance_ohm * brake_current_a**2
@@ -144,6 +153,12 @@ def compute_metrics(torque_req_nm: np.ndarray, spring_torque_nm: np.ndarray,
     )
 
 
+def _weighted_mean(w: np.ndarray, vals: np.ndarray) -> float:
+    """Σ w·v for weights summing to 1, with zero-weight entries left out (0·inf is not 0)."""
+    keep = w > 0
+    return float(np.dot(w[keep], vals[keep]))
+
+
 def aggregate_metrics(items: Sequence[Metrics], weights: Sequence[float] | None = None) -> Metrics:
     """Aggregate per-trace metrics over the traces of a study (DESIGN.md s6).
 
@@ -156,21 +171,33 @@ def aggregate_metrics(items: Sequence[Metrics], weights: Sequence[float] | None 
     items : sequence of Metrics
         One per trace, all of the same design.
     weights : sequence of float, optional
-        Non-negative per-trace weights (equal by default); normalised to sum 1.
+        Non-negative, finite per-trace weights (equal by default); normalised to
+        sum 1, first divided by their largest so that weights near the largest
+        float cannot overflow the sum.
+
+    Notes
+    -----
+    A non-finite per-trace value gives a non-finite aggregate (NaN or inf),
+    never a finite number that hides it.
     """
     if not items:
         raise ValueError("aggregate_metrics needs at least one Metrics")
     w = np.ones(len(items)) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != (len(items),) or np.any(w < 0) or not np.isfinite(w).all() or w.sum() <= 0:
+    if w.shape != (len(items),) or np.any(w < 0) or not np.isfinite(w).all() or w.max() <= 0:
         raise ValueError(f"weights must be {len(items)} non-negative numbers with a positive sum")
+    w = w / w.max()  # in [0, 1], the largest exactly 1: the sum below is in [1, n]
     w = w / w.sum()
     out: dict[str, float] = {}
     for name in METRIC_NAMES:
         vals = np.array([getattr(m, name) for m in items], dtype=float)
         if name in _MEAN:
-            out[name] = float(np.dot(w, vals))
+            out[name] = _weighted_mean(w, vals)
         elif name in _RMS:
-            out[name] = float(np.sqrt(np.dot(w, vals**2)))
+            top = float(np.max(np.abs(vals)))  # scaled by the largest: no overflow in v²
+            if np.isfinite(top) and top > 0:
+                out[name] = top * float(np.sqrt(_weighted_mean(w, (vals / top) ** 2)))
+            else:
+                out[name] = float(np.sqrt(_weighted_mean(w, vals**2)))
         elif name in _SAME:
             out[name] = float(vals[0])
         else:

@@ -67,9 +67,10 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
-from .allocation.nlp import lower_convex_envelope
+from .allocation.nlp import FAILED_PREFIX, lower_convex_envelope
 from .allocation.optimal import allocate_optimal
 from .allocation.problem import AllocationProblem, brake_table
+from .allocation.result import NON_FINITE
 from .components import Motor, MRBrake, Spring
 from .design import Design
 from .errors import SolverError, UsageError
@@ -303,7 +304,8 @@ def _prepare(traces: Sequence[Trace], weights: Sequence[float] | None, brake: MR
                          "--max", "give a maximum >= 0")
     keep = [i for i in range(len(traces)) if w[i] > 0]
     traces = [traces[i] for i in keep]
-    w = w[keep] / w[keep].sum()
+    w = w[keep] / w[keep].max()  # by the largest first: the sum cannot overflow
+    w = w / w.sum()
     if not any(np.any(np.asarray(t.steer_angle_rad) != 0) for t in traces):
         raise UsageError("every trace (of positive weight) has zero steering angle, so the "
                          "spring rate does not matter", "spring",
@@ -383,12 +385,18 @@ def exact_energy(rate_nm_per_rad: float, traces: Sequence[Trace], brake: MRBrake
     return _exact(float(rate_nm_per_rad), traces, w, brake, motor, pi, method)
 
 
+def _solved(status: str) -> bool:
+    """Whether an allocation status is a solved allocation (not failed, not overflowed)."""
+    return not status.startswith(FAILED_PREFIX) and status != NON_FINITE
+
+
 def _exact(k: float, traces, w, brake, motor, pi, method) -> ExactEnergy:
     design = _design(k, brake, motor)
     res = [allocate_optimal(design, t, pi, method=method) for t in traces]
     e_tr = tuple(float(r.metrics.energy_j) for r in res)
-    met = tuple(bool(r.pi_budget_met) for r in res)
-    energy = float(np.dot(w, e_tr)) if all(met) else float("inf")
+    # a solve that did not finish, or numbers that overflow, count as a missed budget
+    met = tuple(bool(r.pi_budget_met) and _solved(r.status) for r in res)
+    energy = float(np.dot(w, e_tr)) if all(met) and np.isfinite(e_tr).all() else float("inf")
     return ExactEnergy(rate_nm_per_rad=k, energy_j=energy, trace_energy_j=e_tr,
                        pi_nm2=tuple(float(r.metrics.pi_nm2) for r in res), pi_budget_met=met)
 

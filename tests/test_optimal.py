@@ -87,17 +87,20 @@ def test_drag_brake_bounds(simple_parts):
     np.testing.assert_allclose(r.sbw_torque_nm, tr.torque_nm, atol=1e-12)
 
 
-def test_rms_limit_out_of_reach_goes_to_casadi_and_holds():
+def test_rms_limit_out_of_reach_gives_the_exact_least_error():
     motor = Motor(id="m", peak_torque_nm=3.0, torque_constant_nm_per_a=0.05, resistance_ohm=0.1,
                   continuous_torque_nm=0.5, mass_kg=1.0, cost_usd=1.0)
     t = np.arange(200) * 0.01
-    tr = make_trace(np.zeros(200), np.ones(200), np.sin(2 * t), dt=0.01)
-    r = allocate_optimal(Design(motor=motor), tr, pi_max_nm2=1e-3)
-    assert r.info["method"] == "casadi"
-    assert np.sqrt(np.mean(r.motor_torque_nm**2)) <= 0.5 * (1 + 1e-7)
-    assert not r.pi_budget_met  # sin(2t) has RMS 0.66 N·m > 0.5: the budget is out of reach
-    with pytest.raises(UsageError, match="RMS"):
-        allocate_optimal(Design(motor=motor), tr, 1e-3, method="fast")
+    e = np.sin(2 * t)
+    tr = make_trace(np.zeros(200), np.ones(200), e, dt=0.01)
+    rms_e = float(np.sqrt(np.mean(e**2)))  # 0.66 N·m > 0.5: the budget is out of reach
+    # least error under mean(τ²) <= 0.5²: τ = c·e with c = 0.5/rms(e), PI = (rms(e) − 0.5)²
+    for method in ("auto", "fast", "casadi"):
+        r = allocate_optimal(Design(motor=motor), tr, pi_max_nm2=1e-3, method=method)
+        assert not r.pi_budget_met and r.status == "optimal" and r.feasible
+        assert r.info["method"] == "fast"
+        np.testing.assert_allclose(r.motor_torque_nm, 0.5 / rms_e * e, rtol=1e-12, atol=1e-15)
+        assert r.metrics.pi_nm2 == pytest.approx((rms_e - 0.5) ** 2, rel=1e-12)
 
 
 def test_voltage_limit_bounds_the_motor():

@@ -19,6 +19,13 @@ true optimum lies within it).
 
 The sections follow CasADi's ``race_car.py`` example: variables, objective,
 constraints, initial guess, solve, post-process.
+
+A solve that IPOPT does not finish (its iteration limit, its time limit
+:data:`NLP_TIME_LIMIT_S`, restoration failure, a detected infeasibility) is
+not an exception: :func:`solve_nlp` returns IPOPT's last iterate, clipped to
+the bounds (or the initial guess where that iterate is not finite), with
+``converged`` false and ``status`` ``"solver_failed:<IPOPT's word>"``
+(``"solver_failed:time_limit"`` for the time limit).
 """
 
 from __future__ import annotations
@@ -27,21 +34,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SolverError
 from .problem import AllocationProblem
 
-__all__ = ["NlpSolution", "solve_nlp", "lower_convex_envelope", "IPOPT_OPTIONS"]
+__all__ = ["NlpSolution", "solve_nlp", "lower_convex_envelope", "IPOPT_OPTIONS",
+           "NLP_TIME_LIMIT_S", "NLP_MAX_ITER", "FAILED_PREFIX"]
 
-#: IPOPT settings: tight tolerance, quiet
-IPOPT_OPTIONS = {"ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10, "ipopt.max_iter": 3000,
-                 "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
+#: wall-clock limit of one IPOPT solve, s
+NLP_TIME_LIMIT_S = 30.0
+#: iteration limit of one IPOPT solve (a converging solve takes a few dozen)
+NLP_MAX_ITER = 500
+#: prefix of the status of a solve IPOPT did not finish
+FAILED_PREFIX = "solver_failed:"
+
+#: IPOPT settings: tight tolerance, quiet, bounded in iterations and time
+IPOPT_OPTIONS = {"ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10,
+                 "ipopt.max_iter": NLP_MAX_ITER, "ipopt.max_wall_time": NLP_TIME_LIMIT_S,
+                 "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                 "error_on_fail": False}
 
 _OK = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "optimal_inaccurate"}
+_TIME_LIMIT = {"Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded"}
 
 
 @dataclass(frozen=True)
 class NlpSolution:
-    """Brake magnitudes m (N·m), motor torques τ_m (N·m) and IPOPT's report."""
+    """Brake magnitudes m (N·m), motor torques τ_m (N·m) and IPOPT's report.
+
+    ``status`` is ``"optimal"`` or ``"optimal_inaccurate"`` when ``converged``,
+    else ``"solver_failed:<word>"`` and m, τ_m are the best finite point IPOPT had.
+    """
 
     m: np.ndarray
     tau_m: np.ndarray
@@ -51,6 +72,7 @@ class NlpSolution:
     pi_nm2: float
     energy_j: float
     relaxation_gap_j: float
+    converged: bool = True
 
 
 def lower_convex_envelope(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -78,7 +100,8 @@ def _envelope_segments(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
-              options: dict | None = None, least_error: bool = False) -> NlpSolution:
+              options: dict | None = None, least_error: bool = False,
+              x0: tuple[np.ndarray, np.ndarray] | None = None) -> NlpSolution:
     """Solve the allocation NLP with IPOPT.
 
     Parameters
@@ -86,33 +109,42 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
     p : AllocationProblem
         The arrays of the problem.
     pi_target_nm2 : float, optional
-        PI bound to impose instead of ``p.pi_max_nm2`` (the caller passes the
-        least-error PI when the budget is unreachable).
+        PI bound to impose instead of ``p.pi_max_nm2``, N·m².
     options : dict, optional
-        Extra IPOPT/CasADi options.
+        Extra IPOPT/CasADi options (e.g. ``{"ipopt.max_wall_time": 5.0}``).
     least_error : bool
-        Minimise the PI instead of the energy, without a PI bound (finds the
-        least reachable PI when other constraints couple the samples).
+        Minimise the PI instead of the energy, without a PI bound (the brake's
+        current, which the PI does not depend on, is then left out).
+    x0 : (m, tau_m), optional
+        Initial guess, N·m (default: the brake toward the demand, the motor the rest).
 
-    Raises
-    ------
-    SolverError
-        When IPOPT does not converge; the message carries its return status.
+    Returns
+    -------
+    NlpSolution
+        ``converged`` false and ``status`` ``"solver_failed:<word>"`` where IPOPT
+        did not finish; never raises for a failed solve.
     """
     import casadi as ca
 
     n = p.n
     budget = p.pi_max_nm2 if pi_target_nm2 is None else pi_target_nm2
     zeros = ca.DM.zeros(n)
+    # the coil current enters the energy only: without it (least error) an epigraph
+    # variable would be free above, and IPOPT's steps in it unbounded
+    with_current = p.has_brake and not least_error
     # ---- variables: brake magnitude m_i, coil current c_i (epigraph), motor torque τ_m,i
     m = ca.SX.sym("m", n) if p.has_brake else zeros
-    c = ca.SX.sym("c", n) if p.has_brake else zeros
+    c = ca.SX.sym("c", n) if with_current else zeros
     tm = ca.SX.sym("tau_m", n) if p.has_motor else zeros
     x_parts, lbx, ubx = [], [], []
     if p.has_brake:
-        x_parts += [m, c]
-        lbx += [p.m_lo, np.zeros(n)]
-        ubx += [np.full(n, p.m_hi), np.full(n, np.inf)]
+        x_parts.append(m)
+        lbx.append(p.m_lo)
+        ubx.append(np.full(n, p.m_hi))
+    if with_current:
+        x_parts.append(c)
+        lbx.append(np.zeros(n))
+        ubx.append(np.full(n, np.inf))
     if p.has_motor:
         x_parts.append(tm)
         lbx.append(p.t_lo)
@@ -121,7 +153,7 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
     # ---- objective: electrical energy (trapezoid weights), J; or the PI, scaled
     resid = p.e - p.s * m - tm
     f = 0
-    if p.has_brake:
+    if with_current:
         f = f + ca.dot(p.w * p.r_brake, c * c)
     if p.has_motor:
         f = f + ca.dot(p.w * p.alpha, tm * tm)
@@ -136,44 +168,59 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
         g_parts.append(ca.dot(tm, tm) / n / p.rms_limit_nm**2)
         lbg.append(np.array([-np.inf]))
         ubg.append(np.array([1.0]))
-    if p.has_brake:
+    if with_current:
         env_a, env_sig = _envelope_segments(p)
         for a_k, s_k in zip(env_a, env_sig, strict=True):
             g_parts.append(c - s_k * m)
             lbg.append(np.full(n, a_k))
             ubg.append(np.full(n, np.inf))
     # ---- initial guess: the brake toward the demand, the motor the rest (not the fast path)
-    x0 = []
+    if x0 is None:
+        m0 = np.clip(np.maximum(p.s * p.e, 0.0), p.m_lo, p.m_hi) if p.has_brake else np.zeros(n)
+        t0 = np.clip(p.e - p.s * m0, p.t_lo, p.t_hi) if p.has_motor else np.zeros(n)
+    else:
+        m0 = np.clip(np.asarray(x0[0], float), p.m_lo, p.m_hi) if p.has_brake else np.zeros(n)
+        t0 = np.clip(np.asarray(x0[1], float), p.t_lo, p.t_hi) if p.has_motor else np.zeros(n)
+    guess = []
     if p.has_brake:
-        m0 = np.clip(np.maximum(p.s * p.e, 0.0), p.m_lo, p.m_hi)
-        x0 += [m0, p.brake_current(m0)]
+        guess.append(m0)
+    if with_current:
+        guess.append(p.brake_current(m0))
     if p.has_motor:
-        b0 = p.s * x0[0] if p.has_brake else 0.0
-        x0.append(np.clip(p.e - b0, p.t_lo, p.t_hi))
+        guess.append(t0)
     # ---- solve
     opts = dict(IPOPT_OPTIONS)
     opts.update(options or {})
     solver = ca.nlpsol("allocation", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g_parts)}, opts)
-    sol = solver(x0=np.concatenate(x0), lbx=np.concatenate(lbx), ubx=np.concatenate(ubx),
-                 lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
-    stats = solver.stats()
-    ret = str(stats.get("return_status", "unknown"))
-    if ret not in _OK:
-        raise SolverError(f"IPOPT did not solve the allocation NLP (return status {ret!r})",
-                          f"allocation of {p.design.design_id} on {p.trace.name}",
-                          "loosen --pi-max, or report the trace and design", status=ret)
+    try:
+        sol = solver(x0=np.concatenate(guess), lbx=np.concatenate(lbx),
+                     ubx=np.concatenate(ubx), lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+        stats = solver.stats()
+        ret = str(stats.get("return_status", "unknown"))
+        xs = np.asarray(sol["x"], float).ravel()
+        f_val = float(sol["f"])
+    except RuntimeError:  # an evaluation error inside CasADi: no iterate to report
+        stats, ret, xs, f_val = {}, "exception", np.concatenate(guess), np.nan
+    converged = ret in _OK
+    if converged:
+        status = _OK[ret]
+    else:
+        status = FAILED_PREFIX + ("time_limit" if ret in _TIME_LIMIT else ret)
+    if not np.isfinite(xs).all():
+        xs, converged, status = np.concatenate(guess), False, FAILED_PREFIX + "non_finite"
     # ---- post-process: true currents and energy of the chosen torques
-    xs = np.asarray(sol["x"]).ravel()
     m_val = np.zeros(n)
     t_val = np.zeros(n)
     k = 0
     if p.has_brake:
         m_val = np.clip(xs[:n], p.m_lo, p.m_hi)
-        k = 2 * n
+        k = 2 * n if with_current else n
     if p.has_motor:
         t_val = np.clip(xs[k:k + n], p.t_lo, p.t_hi)
     energy = p.energy(m_val, t_val)
-    return NlpSolution(m=m_val, tau_m=t_val, status=_OK[ret], return_status=ret,
+    gap = max(energy - f_val, 0.0) if converged and not least_error else 0.0
+    return NlpSolution(m=m_val, tau_m=t_val, status=status, return_status=ret,
                        iterations=int(stats.get("iter_count", -1)),
                        pi_nm2=p.pi(m_val, t_val), energy_j=energy,
-                       relaxation_gap_j=0.0 if least_error else max(energy - float(sol["f"]), 0.0))
+                       relaxation_gap_j=gap, converged=converged)
+

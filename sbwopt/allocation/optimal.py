@@ -3,10 +3,18 @@
 :func:`allocate_optimal` builds the :class:`~sbwopt.allocation.problem.AllocationProblem`
 and solves it with the separable fast path where no constraint couples the
 samples beyond the PI budget (exact for convex brake maps, with a certified
-duality gap otherwise), or with the CasADi NLP
-(:mod:`sbwopt.allocation.nlp`) where one does (the motor's RMS limit) or when
-asked.  Where the budget cannot be met, the least-error allocation is returned
-with ``pi_budget_met`` false.  A failed solve raises :class:`SolverError`.
+duality gap otherwise), with the motor's RMS limit dualised by a second
+multiplier where it has one, or with the CasADi NLP
+(:mod:`sbwopt.allocation.nlp`) where that cannot settle it or when asked.
+
+Where the budget cannot be met, the least-error allocation is returned with
+``pi_budget_met`` false; under an RMS limit it is computed exactly
+(:func:`~sbwopt.allocation.separable.least_error_rms`), never by IPOPT.  A
+solve IPOPT does not finish is not an exception: the result carries
+``status`` ``"solver_failed:<IPOPT's word>"``, is infeasible, and holds the
+best finite point IPOPT had.  A result whose PI or energy is not a finite
+number is infeasible too, with status ``"non_finite"``
+(:class:`~sbwopt.allocation.result.AllocationResult`).
 """
 
 from __future__ import annotations
@@ -18,16 +26,19 @@ import numpy as np
 from ..design import Design
 from ..errors import UsageError
 from ..trace import Trace
-from .nlp import solve_nlp
+from .nlp import FAILED_PREFIX, solve_nlp
 from .problem import AllocationProblem
 from .ratings import rating_violations
 from .result import AllocationResult
-from .separable import least_error, solve_separable, solve_separable_rms
+from .separable import least_error, least_error_rms, solve_separable, solve_separable_rms
 
 __all__ = ["allocate_optimal", "METHODS"]
 
 #: solution methods of :func:`allocate_optimal`
 METHODS = ("auto", "fast", "casadi")
+
+#: relative slack within which a least-error PI counts as meeting the budget
+_PI_RTOL = 1e-10
 
 
 def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
@@ -42,12 +53,12 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
     trace : Trace
         The demand.
     pi_max_nm2 : float
-        PI budget, N·m².
+        PI budget, N·m² (0 asks for the least-error allocation).
     method : {"auto", "fast", "casadi"}
         ``auto`` takes the fast path (with the motor's RMS limit dualised by a
         second multiplier where it has one) and falls back to the NLP where
-        that cannot settle the problem (an RMS limit with the PI budget out of
-        reach); ``fast`` insists on the fast path; ``casadi`` always solves the NLP.
+        that cannot settle the problem; ``fast`` insists on the fast path;
+        ``casadi`` solves the NLP wherever the budget is within reach.
     mu_hint : float, optional
         Fast path only: a PI multiplier to start the search from (the
         ``info["pi_multiplier"]`` of a similar design); changes speed, not results
@@ -56,47 +67,63 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
     Returns
     -------
     AllocationResult
-        ``strategy="optimal"``, ``status`` the solver's (``"optimal"``),
-        ``pi_budget_met``, and ``info`` with the method, iterations and the
-        PI multiplier and duality gap (fast path) or the relaxation gap (CasADi).
+        ``strategy="optimal"``; ``status`` ``"optimal"`` (or IPOPT's
+        ``"optimal_inaccurate"``), ``"solver_failed:<word>"`` where IPOPT did
+        not finish (the result is then infeasible), or ``"non_finite"``;
+        ``pi_budget_met``; and ``info`` with the method, iterations and the PI
+        multiplier and duality gap (fast path) or the relaxation gap and IPOPT's
+        return status (CasADi).
 
     Raises
     ------
     UsageError
-        For an unknown method, a negative budget, or ``fast`` with an RMS limit.
-    SolverError
-        If IPOPT fails.
+        For an unknown method or a negative budget, or ``fast`` where the fast
+        path cannot settle an RMS-limited problem.
     """
     if method not in METHODS:
         raise UsageError(f"unknown method {method!r}", "allocation method",
                          f"use one of {', '.join(METHODS)}")
     p = AllocationProblem.build(design, trace, pi_max_nm2)
     sol = None
-    if method in ("auto", "fast"):
-        sol = solve_separable_rms(p) if p.coupled else solve_separable(p, mu_hint=mu_hint)
-        if sol is None and method == "fast":
-            raise UsageError(f"motor {design.motor.id}: with its continuous-torque (RMS) limit "
-                             "the PI budget cannot be met, and the fast path does not find the "
-                             "least-error allocation under an RMS limit", "allocation method",
-                             "use method 'casadi' or 'auto'")
-    if sol is not None:
-        m, tau_m, met = sol.m, sol.tau_m, sol.pi_budget_met
-        status = "optimal"
-        info = {"method": "fast", "iterations": sol.iterations,
-                "pi_multiplier": float(sol.multiplier), "budget_active": sol.budget_active,
-                "duality_gap_j": sol.duality_gap_j}
+    status = "optimal"
+    reach, reachable = None, True
+    if p.coupled or method == "casadi":  # the fast path finds the least error by itself
+        reach = least_error_rms(p) if p.coupled else least_error(p)
+        pi_min = p.pi(*reach)
+        reachable = pi_max_nm2 >= pi_min * (1 - _PI_RTOL)
+    if p.coupled and not reachable:
+        # the least-error allocation is the answer: no solver needed
+        m, tau_m, met = reach[0], reach[1], False
+        info = {"method": "fast", "iterations": 0, "pi_multiplier": float("inf"),
+                "budget_active": True, "duality_gap_j": 0.0}
     else:
-        if p.coupled:  # the least reachable PI needs the coupling constraint too
-            pi_min = solve_nlp(p, least_error=True).pi_nm2
+        if method in ("auto", "fast"):
+            sol = solve_separable_rms(p) if p.coupled else solve_separable(p, mu_hint=mu_hint)
+            if sol is None and method == "fast":
+                raise UsageError(f"motor {design.motor.id}: with its continuous-torque (RMS) "
+                                 "limit the fast path does not settle this problem",
+                                 "allocation method", "use method 'casadi' or 'auto'")
+        if sol is not None:
+            m, tau_m, met = sol.m, sol.tau_m, sol.pi_budget_met
+            info = {"method": "fast", "iterations": sol.iterations,
+                    "pi_multiplier": float(sol.multiplier), "budget_active": sol.budget_active,
+                    "duality_gap_j": sol.duality_gap_j}
         else:
-            pi_min = p.pi(*least_error(p))
-        met = pi_max_nm2 >= pi_min
-        target = pi_max_nm2 if met else pi_min * (1 + 1e-7) + 1e-15
-        nsol = solve_nlp(p, pi_target_nm2=target)
-        m, tau_m, status = nsol.m, nsol.tau_m, nsol.status
-        info = {"method": "casadi", "iterations": nsol.iterations,
-                "return_status": nsol.return_status,
-                "relaxation_gap_j": nsol.relaxation_gap_j}
+            met = reachable
+            target = pi_max_nm2 if met else pi_min * (1 + 1e-7) + 1e-15
+            # start from the least-error allocation: it meets every constraint
+            nsol = solve_nlp(p, pi_target_nm2=target, x0=reach)
+            m, tau_m, status = nsol.m, nsol.tau_m, nsol.status
+            info = {"method": "casadi", "iterations": nsol.iterations,
+                    "return_status": nsol.return_status,
+                    "relaxation_gap_j": nsol.relaxation_gap_j}
+            if not nsol.converged and not met:
+                # the least-error allocation is itself the fallback the budget asks for
+                m, tau_m, status = reach[0], reach[1], "optimal"
+                info["nlp_status"] = nsol.status
+    failed = status.startswith(FAILED_PREFIX)
+    if failed:
+        met = False
     tau_b = p.s * m if p.has_brake else np.zeros(p.n)
     i_b = p.brake_current(m) if p.has_brake else np.zeros(p.n)
     tau_s = (design.spring.torque_nm(trace.steer_angle_rad) if design.spring is not None
@@ -109,6 +136,10 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
                                    f"{trace.steer_rate_rad_s[k]:.2f} rad/s (t = "
                                    f"{trace.time_s[k]:.2f} s) exceeds what its supply and "
                                    "peak torque allow",)
+    if failed:
+        violations = violations + (f"IPOPT did not finish the allocation "
+                                   f"({info.get('return_status', status)}); the torques are "
+                                   "the best finite point it had, not a solution",)
     return AllocationResult(design=design, trace=trace, strategy="optimal",
                             spring_torque_nm=np.asarray(tau_s, float), brake_torque_nm=tau_b,
                             motor_torque_nm=np.asarray(tau_m, float), brake_current_a=i_b,

@@ -87,8 +87,8 @@ class AllocationProblem:
     def build(cls, design: Design, trace: Trace, pi_max_nm2: float) -> AllocationProblem:
         """Assemble the arrays from a design, a trace and the PI budget (N·m²)."""
         if not np.isfinite(pi_max_nm2) or pi_max_nm2 < 0:
-            raise UsageError(f"the PI budget must be a number >= 0, got {pi_max_nm2!r}",
-                             "--pi-max", "give e.g. --pi-max 1e-3 (N·m²)")
+            raise UsageError(f"the PI budget must be a number >= 0, got {float(pi_max_nm2):g}",
+                             "pi_max_nm2", "give a budget in N·m², e.g. 1e-3")
         n = trace.n
         omega = np.asarray(trace.steer_rate_rad_s, float)
         theta = np.asarray(trace.steer_angle_rad, float)

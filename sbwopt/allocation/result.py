@@ -12,7 +12,10 @@ from ..design import Design
 from ..metrics import Metrics, compute_metrics
 from ..trace import Trace
 
-__all__ = ["AllocationResult", "TIMESERIES_COLUMNS"]
+__all__ = ["AllocationResult", "TIMESERIES_COLUMNS", "NON_FINITE"]
+
+#: status of an allocation whose torques, currents or metrics are not all finite numbers
+NON_FINITE = "non_finite"
 
 #: columns of ``sbwopt allocate --timeseries`` (DESIGN.md s10)
 TIMESERIES_COLUMNS = ("time_s", "torque_nm", "spring_torque_nm", "brake_torque_nm",
@@ -37,9 +40,12 @@ class AllocationResult:
         Currents, A.
     status : str
         How the allocation ended (``"ok"`` for the heuristic; the solver's
-        status for optimisation).
+        status for optimisation, ``"solver_failed:<word>"`` where it did not
+        finish); ``"non_finite"`` whenever a torque, a current or a metric is
+        not a finite number (overflow), whatever the strategy said.
     feasible : bool
-        Whether every part stayed within its ratings.
+        Whether every part stayed within its ratings (always false for a
+        ``non_finite`` or ``solver_failed`` result).
     violations : tuple of str
         One sentence per broken rating (empty when feasible).
     pi_budget_met : bool or None
@@ -74,6 +80,18 @@ class AllocationResult:
             motor_resistance_ohm=d.motor.resistance_ohm if d.motor is not None else 0.0,
             cost_usd=d.cost_usd, mass_kg=d.mass_kg)
         object.__setattr__(self, "metrics", m)
+        bad = [k for k, v in m.to_dict().items() if not np.isfinite(v)]
+        arrays = (self.spring_torque_nm, self.brake_torque_nm, self.motor_torque_nm,
+                  self.brake_current_a, self.motor_current_a)
+        if bad or not all(np.isfinite(a).all() for a in arrays):
+            what = ", ".join(bad[:3]) if bad else "a torque or current"
+            object.__setattr__(self, "status", NON_FINITE)
+            object.__setattr__(self, "feasible", False)
+            if self.pi_budget_met is not None:
+                object.__setattr__(self, "pi_budget_met", False)
+            object.__setattr__(self, "violations", tuple(self.violations) + (
+                f"{what} is not a finite number (the demand or a part's values overflow "
+                "double precision)",))
 
     @property
     def sbw_torque_nm(self) -> np.ndarray:

@@ -35,7 +35,7 @@ import numpy as np
 from .problem import AllocationProblem
 
 __all__ = ["SeparableSolution", "solve_separable", "solve_separable_rms", "solve_for_multiplier",
-           "least_error"]
+           "least_error", "least_error_rms"]
 
 _PI_RTOL = 1e-10
 _MAX_ITER = 200
@@ -220,6 +220,64 @@ def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     k = np.argmin(f, axis=1)[:, None]
     return (np.take_along_axis(m_c, k, axis=1)[:, 0],
             np.take_along_axis(np.broadcast_to(t_c, m_c.shape), k, axis=1)[:, 0])
+
+
+def _least_error_for_share(p: AllocationProblem, u: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least-error allocation with the motor's share of the brake's shortfall scaled by u."""
+    b_lo, b_hi = np.where(p.s > 0, p.m_lo, -p.m_hi), np.where(p.s > 0, p.m_hi, -p.m_lo)
+    gap = p.e - np.clip(p.e, b_lo, b_hi)
+    t = np.clip(u * gap, p.t_lo, p.t_hi)
+    m = np.clip(p.s * (p.e - t), p.m_lo, p.m_hi) if p.has_brake else np.zeros(p.n)
+    return m, t
+
+
+def least_error_rms(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
+    """The least-error allocation under the motor's RMS limit (exact, no NLP).
+
+    Without the brake's energy, per sample the PI term depends on the motor
+    torque τ only through the distance of e − τ to the brake's interval
+    s·[m_lo, T_b]: with g = e − clip(e, brake interval) the shortfall the brake
+    leaves, dualising (1/n)·Σ τ² ≤ T_cont² with ν ≥ 0 gives per sample
+    min (g − τ)² + ν·τ² over the motor's bounds, so τ = clip(g/(1 + ν), τ_lo, τ_hi)
+    and the brake takes what is left, m = clip(s·(e − τ), m_lo, T_b).  The RMS
+    of τ rises with u = 1/(1 + ν) ∈ [0, 1], and u is found by bisection to
+    machine precision.  Where the limit does not bind, :func:`least_error`
+    (which also splits each sample for least energy) is returned if it holds the
+    limit, else the split with the least motor torque (u = 1).  Where even u = 0
+    (each motor torque the one nearest zero its bounds allow) breaks the limit,
+    that allocation is returned and the rating check reports the RMS.
+
+    Returns
+    -------
+    m, tau_m : ndarray
+        Brake magnitude and motor torque per sample, N·m.
+    """
+    limit = p.rms_limit_nm
+    if limit is None or not p.has_motor:
+        return least_error(p)
+
+    def rms(t: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(t * t)))
+
+    best = least_error(p)
+    if rms(best[1]) <= limit:
+        return best
+    full = _least_error_for_share(p, 1.0)
+    if rms(full[1]) <= limit:
+        return full
+    least_motor = _least_error_for_share(p, 0.0)
+    if rms(least_motor[1]) > limit:
+        return least_motor
+    lo, hi = 0.0, 1.0  # rms(u = lo) <= limit < rms(u = hi)
+    for _ in range(200):  # ends after about 53 halvings, at adjacent floats
+        mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            break
+        if rms(_least_error_for_share(p, mid)[1]) <= limit:
+            lo = mid
+        else:
+            hi = mid
+    return _least_error_for_share(p, lo)
 
 
 def _sample_energy(p: AllocationProblem, m, t):

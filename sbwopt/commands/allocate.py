@@ -1,8 +1,16 @@
-"""``sbwopt allocate TRACE --catalog CAT [--spring ID | --spring-rate K] [--brake ID] [--motor ID]``."""
+"""``sbwopt allocate TRACE --catalog CAT [--spring ID | --spring-rate K] [--brake ID] [--motor ID]``.
+
+An allocation that could not be computed (IPOPT did not finish: status
+``solver_failed:<word>``) or whose numbers overflow (``non_finite``) is not a
+mistake in the user's input: the command still prints the result, with that
+``status`` and ``feasible`` false, writes the time series, prints one
+``warning:`` line on stderr and exits 0.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..errors import UsageError
 from ._common import (
@@ -21,7 +29,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     from ..allocation import DEFAULT_PI_MAX_NM2, METHODS, STRATEGIES
 
     p = sub.add_parser("allocate", help=HELP, description=HELP + ".")
-    p.add_argument("trace", metavar="TRACE", help="demand trace CSV (DESIGN.md s4)")
+    p.add_argument("trace", metavar="TRACE", help="demand trace CSV (format: docs/traces.md)")
     add_design_flags(p)
     p.add_argument("--strategy", choices=STRATEGIES, default="heuristic",
                    help="heuristic: the thesis's sign-of-power rule (default); optimal: least "
@@ -41,6 +49,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the command."""
     from .._io import atomic_write_text
     from ..allocation import DEFAULT_PI_MAX_NM2, allocate_heuristic, allocate_optimal
+    from ..allocation.nlp import FAILED_PREFIX
+    from ..allocation.result import NON_FINITE
     from ..trace import load_trace
 
     if args.strategy == "heuristic":
@@ -62,6 +72,10 @@ def run(args: argparse.Namespace) -> int:
         text = result.to_pandas().to_csv(index=False, float_format="%.10g", lineterminator="\n")
         atomic_write_text(path, text)
     d = result.to_dict()
+    if result.status.startswith(FAILED_PREFIX) or result.status == NON_FINITE:
+        print(f"warning: {result.design.design_id} on {trace.name}: allocation status "
+              f"{result.status}, so the design counts as infeasible (its numbers are not a "
+              "solved allocation)", file=sys.stderr)
     if args.json:
         print(dump_json(d))
     else:

@@ -10,6 +10,11 @@ of the work is the same for every motor of a group:
 - optimal: one fast-path solve per design and problem, the search on the PI
   multiplier started from the multiplier of the group's previous motor.
 
+A design whose allocation could not be computed is one record among the
+others, never the end of the group: a solve IPOPT did not finish is the
+design's status (``solver_failed:<word>``), and a design whose metrics are
+not all finite numbers is ``non_finite``; either is not ``rated``.
+
 An evaluation is a plain, picklable record, so groups can run in worker
 processes or on a Dask cluster.
 """
@@ -23,7 +28,10 @@ import numpy as np
 
 from ..allocation import allocate_optimal
 from ..allocation.heuristic import heuristic_result, passive_share
+from ..allocation.nlp import FAILED_PREFIX
+from ..allocation.result import NON_FINITE
 from ..design import Design
+from ..errors import SolverError
 from ..metrics import METRIC_NAMES, aggregate_metrics
 from ..trace import Trace
 
@@ -90,20 +98,49 @@ class DesignEvaluation:
         return row
 
 
+def _finite(metrics) -> bool:
+    """Whether every value of a Metrics (or a ``{name: float}`` dict) is a finite number."""
+    d = metrics if isinstance(metrics, dict) else metrics.to_dict()
+    return bool(np.isfinite(np.fromiter(d.values(), float, len(d))).all())
+
+
+def _ids(design: Design) -> dict[str, object]:
+    """The id fields of a :class:`DesignEvaluation` ("" where a part is absent)."""
+    return dict(design_id=design.design_id,
+                spring_id=design.spring.id if design.spring is not None else "",
+                brake_id=design.brake.id if design.brake is not None else "",
+                motor_id=design.motor.id if design.motor is not None else "",
+                spring_rate_nm_per_rad=design.spring_rate_nm_per_rad)
+
+
 def _record(index: int, design: Design, results, weights) -> DesignEvaluation:
-    agg = aggregate_metrics([r.metrics for r in results], weights)
+    agg = aggregate_metrics([r.metrics for r in results], weights).to_dict()
     met = None
     if results and results[0].pi_budget_met is not None:
         met = all(bool(r.pi_budget_met) for r in results)
-    return DesignEvaluation(
-        index=index, design_id=design.design_id,
-        spring_id=design.spring.id if design.spring is not None else "",
-        brake_id=design.brake.id if design.brake is not None else "",
-        motor_id=design.motor.id if design.motor is not None else "",
-        spring_rate_nm_per_rad=design.spring_rate_nm_per_rad,
-        metrics=agg.to_dict(), rated=all(r.feasible for r in results), pi_budget_met=met,
-        statuses=tuple(r.status for r in results),
-        violations=tuple(f"{r.trace.name}: {v}" for r in results for v in r.violations))
+    statuses = tuple(r.status for r in results)
+    violations = tuple(f"{r.trace.name}: {v}" for r in results for v in r.violations)
+    rated = all(r.feasible for r in results)
+    if not _finite(agg):
+        rated = False
+        if met is not None:
+            met = False
+        if NON_FINITE not in statuses:
+            statuses = statuses + (NON_FINITE,)
+    return DesignEvaluation(index=index, **_ids(design), metrics=agg, rated=rated,
+                            pi_budget_met=met, statuses=statuses, violations=violations)
+
+
+def _failed_record(index: int, design: Design, trace: Trace, exc: SolverError,
+                   n_traces: int) -> DesignEvaluation:
+    """The record of a design whose allocation raised: metrics NaN, cost and mass its own."""
+    metrics = {k: float("nan") for k in METRIC_NAMES}
+    metrics.update(cost_usd=float(design.cost_usd), mass_kg=float(design.mass_kg))
+    word = exc.status or "error"
+    status = word if word.startswith(FAILED_PREFIX) else FAILED_PREFIX + word
+    return DesignEvaluation(index=index, **_ids(design), metrics=metrics, rated=False,
+                            pi_budget_met=False, statuses=(status,) * n_traces,
+                            violations=(f"{trace.name}: {exc.what}",))
 
 
 def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvaluation]:
@@ -186,13 +223,16 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
         agg = aggregate_metrics(items, weights).to_dict()
         agg["cost_usd"] = cost0 + (motor.cost_usd if motor is not None else 0.0)
         agg["mass_kg"] = mass0 + (motor.mass_kg if motor is not None else 0.0)
-        out.append(DesignEvaluation(
-            index=idx, design_id=design.design_id,
-            spring_id=spring.id if spring is not None else "",
-            brake_id=brake.id if brake is not None else "",
-            motor_id=motor.id if motor is not None else "",
-            spring_rate_nm_per_rad=design.spring_rate_nm_per_rad, metrics=agg, rated=True,
-            pi_budget_met=None, statuses=("ok",) * len(traces), violations=()))
+        ok = [_finite(m) for m in items]
+        statuses = tuple("ok" if f else NON_FINITE for f in ok)
+        if not _finite(agg) and all(ok):
+            statuses = statuses + (NON_FINITE,)
+        violations = tuple(f"{tr.name}: a metric is not a finite number (the demand or a "
+                           "part's values overflow double precision)"
+                           for tr, f in zip(traces, ok, strict=True) if not f)
+        out.append(DesignEvaluation(index=idx, **_ids(design), metrics=agg,
+                                    rated=NON_FINITE not in statuses, pi_budget_met=None,
+                                    statuses=statuses, violations=violations))
     return out
 
 
@@ -229,13 +269,17 @@ def evaluate_group(spring, brake, motors: Sequence, indices: Sequence[int],
     hints: list[float | None] = [None] * len(traces)
     for idx, motor in pairs:
         design = Design(spring=spring, brake=brake, motor=motor)
-        results = []
+        results, failed = [], None
         for j, tr in enumerate(traces):
-            r = allocate_optimal(design, tr, spec.pi_max_nm2, method=spec.method,
-                                 mu_hint=hints[j])
+            try:
+                r = allocate_optimal(design, tr, spec.pi_max_nm2, method=spec.method,
+                                     mu_hint=hints[j])
+            except SolverError as exc:  # this design's failure, not the group's
+                failed = _failed_record(idx, design, tr, exc, len(traces))
+                break
             mu = r.info.get("pi_multiplier")
             if mu is not None and np.isfinite(mu) and mu > 0:
                 hints[j] = mu
             results.append(r)
-        out.append(_record(idx, design, results, weights))
+        out.append(failed if failed is not None else _record(idx, design, results, weights))
     return out
