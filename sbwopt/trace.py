@@ -1,19 +1,28 @@
 """The demand trace: what the actuator must render, sample by sample.
 
 A trace is a uniformly sampled record of the handwheel angle θ, its rate ω and
-the torque τ_req the driver applies (DESIGN.md s2, s4), optionally with the
-vehicle's speed, lateral acceleration and yaw rate.  Files are CSV with a
-header; every column name carries its unit (``torque_nm``, ``steer_angle_deg``).
+the torque τ_req the driver applies, optionally with the vehicle's speed,
+lateral acceleration and yaw rate.  Files are CSV with a header; every column
+name carries its unit (``torque_nm``, ``steer_angle_deg``).  Loading refuses,
+with the file's own line number, whatever would be lost or misread silently:
+ragged rows, broken quotes, text that is not UTF-8, numbers that are not finite
+or lie beyond the physical limits of :data:`LIMITS`.
 """
 
 from __future__ import annotations
 
+import codecs
+import csv
+import io
+import stat
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from ._validation import excerpt
 from .errors import TraceError
 
 __all__ = ["Trace", "load_trace", "read_channels", "derive_rate"]
@@ -41,6 +50,28 @@ _REQUIRED = ("time", "steer_angle", "torque")
 _OPTIONAL = ("speed", "lat_accel", "yaw_rate")
 #: relative tolerance on the time step for a trace to count as uniform
 UNIFORM_RTOL = 1e-4
+#: SI channel -> largest magnitude accepted, in the channel's SI unit: far beyond any
+#: handwheel or car, so that only a wrong unit, a corrupt cell or an overflow trips it
+LIMITS: dict[str, float] = {
+    "time_s": 1e7,  # s, about 116 days
+    "steer_angle_rad": 100.0,  # rad, about 16 turns of the handwheel
+    "steer_rate_rad_s": 1e3,  # rad/s, about 160 turns per second
+    "torque_nm": 1e4,  # N·m
+    "speed_m_s": 200.0,  # m/s, 720 km/h
+    "lat_accel_m_s2": 200.0,  # m/s², about 20 g
+    "yaw_rate_rad_s": 100.0,  # rad/s
+}
+_SI_UNIT = {"time_s": "s", "steer_angle_rad": "rad", "steer_rate_rad_s": "rad/s",
+            "torque_nm": "N·m", "speed_m_s": "m/s", "lat_accel_m_s2": "m/s²",
+            "yaw_rate_rad_s": "rad/s"}
+#: shortest accepted time step, s (a 1 MHz record)
+MIN_STEP_S = 1e-6
+#: most samples of a trace, and most lines of a trace file (comment and blank lines included)
+MAX_SAMPLES = 10_000_000
+#: longest accepted line of a trace file, bytes
+MAX_LINE_BYTES = 65_536
+#: largest accepted trace file, bytes
+MAX_FILE_BYTES = 1 << 30
 
 
 def derive_rate(time_s: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
@@ -119,8 +150,9 @@ class Trace:
         Raises
         ------
         TraceError
-            On fewer than 2 samples, mismatched lengths, non-finite values,
-            non-increasing or non-uniform time.
+            On fewer than 2 or more than :data:`MAX_SAMPLES` samples, mismatched
+            lengths, non-finite values, values beyond :data:`LIMITS`, non-increasing
+            or non-uniform time, or a step below :data:`MIN_STEP_S`.
         """
         where = source or name
         cols = {"time_s": time_s, "steer_angle_rad": steer_angle_rad, "torque_nm": torque_nm,
@@ -137,19 +169,40 @@ class Trace:
                                  where)
             arrs[key] = a
         n = len(arrs["time_s"])
-        if n < 2:
-            raise TraceError(f"a trace needs at least 2 samples, got {n}", where,
-                             "record a longer run")
         for key, a in arrs.items():
             if a is not None and len(a) != n:
                 raise TraceError(f"column {key} has {len(a)} samples but time_s has {n}", where)
-            if a is not None and not np.all(np.isfinite(a)):
-                i = int(np.flatnonzero(~np.isfinite(a))[0])
-                raise TraceError(f"column {key}: sample {i} is {a[i]} (values must be finite)",
-                                 where, "remove or fill the gap in the record")
-        _check_time(arrs["time_s"], where, line_offset=None)
+        return cls._checked(arrs, name, source, _sample_locator(where))
+
+    @classmethod
+    def _checked(cls, arrs: dict[str, np.ndarray | None], name: str, source: str | None,
+                 loc: Callable[[int], str]) -> Trace:
+        """Check equal-length SI arrays, derive a missing rate and build the trace.
+
+        ``loc(i)`` names sample ``i`` in messages (a sample index or a file line).
+        """
+        where = source or name
+        n = len(arrs["time_s"])
+        if n < 2:
+            raise TraceError(f"a trace needs at least 2 samples, got {n}", where,
+                             "record a longer run")
+        if n > MAX_SAMPLES:
+            raise TraceError(f"a trace holds at most {MAX_SAMPLES} samples, got {n}", where,
+                             "split the record or resample it onto a coarser time grid")
+        for key, a in arrs.items():
+            if a is None:
+                continue
+            bad = ~np.isfinite(a)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise TraceError(f"column {key}: value {float(a[i])} is not finite", loc(i),
+                                 "remove or fill the gap in the record")
+            _check_range(key, a, loc)
+        _check_time(arrs["time_s"], loc)
         if arrs["steer_rate_rad_s"] is None:
-            arrs["steer_rate_rad_s"] = derive_rate(arrs["time_s"], arrs["steer_angle_rad"])
+            rate = derive_rate(arrs["time_s"], arrs["steer_angle_rad"])
+            _check_range("steer_rate_rad_s", rate, loc, derived=True)
+            arrs["steer_rate_rad_s"] = rate
         return cls(**{k: _frozen(v) for k, v in arrs.items()}, name=name, source=source)
 
     # --------------------------------------------------------------- queries
@@ -208,45 +261,80 @@ class Trace:
                 f"duration_s={self.duration_s:.4g})")
 
 
-def _check_time(t: np.ndarray, where: str, line_offset: int | None) -> None:
-    def loc(i: int) -> str:
-        return f"{where}: line {i + line_offset}" if line_offset is not None else \
-            f"{where}: sample {i}"
+# ------------------------------------------------------------------ checks
+def _sample_locator(where: str) -> Callable[[int], str]:
+    return lambda i: f"{where}: sample {i}"
 
+
+def _check_range(key: str, a: np.ndarray, loc: Callable[[int], str],
+                 shown: Callable[[int], str] | None = None, derived: bool = False,
+                 column: str | None = None) -> None:
+    """Refuse the first sample of SI channel ``key`` beyond its limit in :data:`LIMITS`.
+
+    ``loc(i)`` names sample ``i``; ``shown(i)``, if given, quotes it as the user wrote it
+    in the file's ``column``.
+    """
+    limit = LIMITS[key]
+    over = np.abs(a) > limit
+    if not over.any():
+        return
+    i = int(np.flatnonzero(over)[0])
+    unit = _SI_UNIT[key]
+    si = f"{float(a[i]):.6g} {unit}"
+    said = f"{shown(i)} ({si})" if shown is not None else si
+    what = (f"column {column or key}{' (derived from the angle)' if derived else ''}: value "
+            f"{said} is beyond the physical limit |{key}| <= {limit:g} {unit}")
+    fix = ("check the angle's unit and smoothness; a jump in the angle makes a huge rate"
+           if derived else "check the column's unit suffix and the record")
+    raise TraceError(what, loc(i), fix)
+
+
+def _check_time(t: np.ndarray, loc: Callable[[int], str]) -> None:
+    """Time strictly increasing with a uniform step of at least :data:`MIN_STEP_S`."""
     d = np.diff(t)
     bad = np.flatnonzero(d <= 0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise TraceError(f"column time_s must increase, but {t[i]!r} follows {t[i - 1]!r}",
-                         loc(i), "sort the rows by time and drop repeated samples")
+        raise TraceError(f"column time_s must increase, but {float(t[i])!r} follows "
+                         f"{float(t[i - 1])!r}", loc(i),
+                         "sort the rows by time and drop repeated samples")
     dt = float(np.median(d))
+    if dt < MIN_STEP_S:
+        raise TraceError(f"column time_s: the time step is {dt:.3g} s, below the shortest "
+                         f"accepted step of {MIN_STEP_S:g} s", loc(1),
+                         "check the time column's unit: time_s or time_ms")
     dev = np.abs(d - dt)
     if np.any(dev > UNIFORM_RTOL * dt):
         i = int(np.argmax(dev > UNIFORM_RTOL * dt)) + 1
-        raise TraceError(f"column time_s must have a uniform step; the step to {t[i]!r} s is "
-                         f"{d[i - 1]:.6g} s but the typical step is {dt:.6g} s", loc(i),
-                         "resample the record onto a uniform time grid")
+        raise TraceError(f"column time_s must have a uniform step; the step to "
+                         f"{float(t[i])!r} s is {float(d[i - 1]):.6g} s but the typical step "
+                         f"is {dt:.6g} s", loc(i), "resample the record onto a uniform time grid")
 
 
+# ------------------------------------------------------------------ reading
 def _parse_header(columns: list[str], where: str, required: tuple[str, ...],
-                  wanted: tuple[str, ...]) -> dict[str, tuple[str, float]]:
-    """Map quantity -> (column name, factor to SI); unknown suffixes are errors."""
-    found: dict[str, tuple[str, float]] = {}
-    for col in columns:
-        name = col.strip()
+                  wanted: tuple[str, ...]) -> dict[str, tuple[int, str, float]]:
+    """Map quantity -> (column index, column name, factor to SI); unknown suffixes are errors."""
+    found: dict[str, tuple[int, str, float]] = {}
+    for index, name in enumerate(columns):
         for qty in sorted(_COLUMNS, key=len, reverse=True):
             if name == qty or name.startswith(qty + "_"):
                 suffix = name[len(qty) + 1:]
                 units = _COLUMNS[qty]
+                accepted = ", ".join(f"{qty}_{s}" for s in units)
+                if not suffix:
+                    raise TraceError(f"column {excerpt(name)} has no unit suffix", where,
+                                     f"use one of {accepted}")
                 if suffix not in units:
-                    accepted = ", ".join(f"{qty}_{s}" for s in units)
-                    raise TraceError(f"column {name!r} has unknown unit suffix {suffix!r}",
-                                     where, f"use one of {accepted}")
+                    raise TraceError(f"column {excerpt(name)} has unknown unit suffix "
+                                     f"{excerpt(suffix)}", where, f"use one of {accepted}")
                 if qty in found:
-                    raise TraceError(f"columns {found[qty][0]!r} and {name!r} both give {qty}",
-                                     where, "keep one of them")
+                    first = found[qty][1]
+                    what = (f"column {name!r} appears twice" if first == name else
+                            f"columns {first!r} and {name!r} both give {qty}")
+                    raise TraceError(what, where, "keep one of them")
                 if qty in wanted:
-                    found[qty] = (col, units[suffix])
+                    found[qty] = (index, name, units[suffix])
                 break
     need = ", ".join(" or ".join(f"{q}_{s}" for s in _COLUMNS[q]) for q in required)
     for qty in required:
@@ -257,6 +345,233 @@ def _parse_header(columns: list[str], where: str, required: tuple[str, ...],
     return found
 
 
+def _read_bytes(path: Path, where: str) -> bytes:
+    """The file's bytes, BOM dropped, ``\\n`` line ends; refuses what is not small UTF-8 text."""
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise TraceError("file not found", where, "check the path") from None
+    except OSError as exc:
+        raise TraceError(f"cannot read the file ({exc.strerror or type(exc).__name__})", where,
+                         "check the path and its permissions") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise TraceError("this is a directory, not a trace file", where,
+                         "give the path of a trace CSV file")
+    if not stat.S_ISREG(info.st_mode):
+        raise TraceError("not a regular file", where, "give the path of a trace CSV file")
+    if info.st_size > MAX_FILE_BYTES:
+        raise TraceError(f"the file has {info.st_size} bytes; a trace file has at most "
+                         f"{MAX_FILE_BYTES}", where,
+                         "split the record or resample it onto a coarser time grid")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise TraceError(f"cannot read the file ({exc.strerror or type(exc).__name__})", where,
+                         "check the file's permissions") from None
+    if data.startswith(codecs.BOM_UTF8):
+        data = data[len(codecs.BOM_UTF8):]
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        line = data.count(b"\n", 0, nul) + 1
+        raise TraceError("the line holds a NUL byte: the file is binary (or UTF-16), not CSV "
+                         "text", f"{where}: line {line}",
+                         "export the record as UTF-8 comma-separated text")
+    try:
+        if not data.isascii():
+            data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise TraceError(f"the line is not UTF-8 text (byte {data[exc.start]:#04x})",
+                         f"{where}: line {line}",
+                         "export the record as UTF-8 comma-separated text") from None
+    return data
+
+
+def _split_quoted(line: str, where: str) -> list[str]:
+    """Fields of one line that holds a quote character (``csv`` rules, strict)."""
+    try:
+        return next(csv.reader([line], strict=True))
+    except csv.Error as exc:
+        what = ("a quote opened on this line is never closed" if "end of data" in str(exc)
+                else f"broken quoting: {exc}")
+        raise TraceError(what, where, "close the quote on the line it opens or remove the stray "
+                         "'\"'; a cell cannot hold a line break") from None
+
+
+def _positions(buf: np.ndarray, byte: bytes, chunk: int = 1 << 23) -> np.ndarray:
+    """Sorted offsets of ``byte`` in ``buf`` (int32: files are below 2 GiB), found chunk by
+    chunk so that no file-sized temporary is made."""
+    parts = [np.flatnonzero(buf[a:a + chunk] == ord(byte)).astype(np.int32) + np.int32(a)
+             for a in range(0, len(buf), chunk)]
+    return np.concatenate(parts) if parts else np.empty(0, np.int32)
+
+
+def _count_in(positions: np.ndarray, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """How many of the sorted ``positions`` fall in each ``[start, end)``."""
+    return np.searchsorted(positions, ends) - np.searchsorted(positions, starts)
+
+
+class _Table:
+    """The rows of a trace CSV located in its bytes: header, data rows, physical lines.
+
+    Blank lines and lines whose first non-blank character is ``#`` are skipped
+    but counted; every data row must have one field per header column.
+    """
+
+    def __init__(self, data: bytes, where: str):
+        self.where = where
+        self.data = data
+        buf = np.frombuffer(data, np.uint8)
+        ends = _positions(buf, b"\n").astype(np.int64)
+        if not data.endswith(b"\n"):
+            ends = np.append(ends, len(data))
+        if ends.size > MAX_SAMPLES:
+            raise TraceError(f"the file has {ends.size} lines; a trace file has at most "
+                             f"{MAX_SAMPLES}", where,
+                             "split the record or resample it onto a coarser time grid")
+        starts = np.zeros_like(ends)
+        starts[1:] = ends[:-1] + 1
+        lengths = ends - starts
+        if lengths.size and int(lengths.max()) > MAX_LINE_BYTES:
+            i = int(np.argmax(lengths > MAX_LINE_BYTES))
+            raise TraceError(f"the line has {int(lengths[i])} bytes; a trace line has at most "
+                             f"{MAX_LINE_BYTES}", f"{where}: line {i + 1}",
+                             "split the file into lines of one sample each")
+        first = np.zeros(ends.size, np.uint8)
+        first[lengths > 0] = buf[starts[lengths > 0]]
+        skip = (lengths == 0) | (first == ord("#"))
+        for i in np.flatnonzero(np.isin(first, np.frombuffer(b" \t\x0b\x0c", np.uint8))):
+            rest = data[starts[i]:ends[i]].lstrip()  # rare: a line opening with blanks
+            skip[i] = not rest or rest.startswith(b"#")
+        rows = np.flatnonzero(~skip)
+        if not rows.size:
+            what = "file is empty" if not data.strip() else \
+                "the file has comment lines only, no header"
+            raise TraceError(what, where, "a trace CSV needs a header and data rows")
+        self.header_line = int(rows[0]) + 1
+        self.hwhere = f"{where}: line {self.header_line} (header)"
+        header = data[starts[rows[0]]:ends[rows[0]]].decode("utf-8")
+        cells = _split_quoted(header, self.hwhere) if '"' in header else header.split(",")
+        self.header = [c.strip() for c in cells]
+        rows = rows[1:]
+        #: physical line number (1-based) of each data row
+        self.line_no = rows + 1
+        self.starts, self.ends = starts[rows], ends[rows]
+        counts = _count_in(_positions(buf, b","), self.starts, self.ends) + 1
+        #: data row with quotes -> its fields
+        self.quoted: dict[int, list[str]] = {}
+        quoted = _count_in(_positions(buf, b'"'), self.starts, self.ends) > 0
+        for j in np.flatnonzero(quoted).tolist():
+            self.quoted[j] = _split_quoted(self.line(j), self.at(j))
+            counts[j] = len(self.quoted[j])
+        ragged = np.flatnonzero(counts != len(self.header))
+        if ragged.size:
+            j = int(ragged[0])
+            k, m = int(counts[j]), len(self.header)
+            fix = ("name every column in the header, or remove the extra fields; a trailing "
+                   "comma adds an empty one" if k > m else
+                   "fill the missing fields or remove the row")
+            raise TraceError(f"the row has {k} fields but the header (line {self.header_line}) "
+                             f"names {m} columns", self.at(j), fix)
+
+    @property
+    def n(self) -> int:
+        """Number of data rows."""
+        return len(self.line_no)
+
+    def at(self, j: int) -> str:
+        """Location of data row ``j``."""
+        return f"{self.where}: line {int(self.line_no[j])}"
+
+    def row(self, j: int) -> bytes:
+        """Data row ``j`` as the number parser reads it: quotes removed, and commas inside
+        quoted fields made ``;`` (such a field is no number, so it stays one)."""
+        if j in self.quoted:
+            return ",".join(f.replace(",", ";") for f in self.quoted[j]).encode("utf-8")
+        return self.data[self.starts[j]:self.ends[j]]
+
+    def line(self, j: int) -> str:
+        """Data row ``j`` as written."""
+        return self.data[self.starts[j]:self.ends[j]].decode("utf-8")
+
+    def cell(self, j: int, col: int) -> str:
+        """The text of data row ``j``, column ``col`` (stripped)."""
+        if j in self.quoted:
+            return self.quoted[j][col].strip()
+        return self.line(j).split(",")[col].strip()
+
+    def payload(self) -> tuple[bytes, int]:
+        """Bytes holding the data rows, one per line, as the number parser reads them, and
+        how many lines to skip before the first (the file itself when the rows are contiguous,
+        so that nothing is copied)."""
+        contiguous = int(self.line_no[-1] - self.line_no[0]) == self.n - 1
+        if contiguous and not self.quoted:
+            return self.data, int(self.line_no[0]) - 1
+        return b"\n".join(self.row(j) for j in range(self.n)), 0
+
+    def numbers(self, cols: list[int]) -> dict[int, np.ndarray]:
+        """Columns ``cols`` as floats; a cell that is not a number is an error naming its line."""
+        if not self.n:
+            return {c: np.empty(0) for c in cols}
+        payload, skip = self.payload()
+        text = io.BytesIO(payload)
+        opts = dict(header=None, usecols=cols, na_filter=False, skipinitialspace=True,
+                    quoting=csv.QUOTE_NONE, skip_blank_lines=False, engine="c",
+                    encoding="utf-8", skiprows=skip, nrows=self.n)
+        try:
+            df = pd.read_csv(text, dtype=float, **opts)
+            return {c: df[c].to_numpy(dtype=float) for c in cols}
+        except ValueError:
+            text.seek(0)
+        raw = pd.read_csv(text, dtype=str, keep_default_na=False, **opts)
+        out: dict[int, np.ndarray] = {}
+        for c in cols:
+            out[c] = pd.to_numeric(raw[c].str.strip(), errors="coerce").to_numpy(dtype=float)
+        return out
+
+    def not_a_number(self, j: int, col: int) -> TraceError:
+        return TraceError(f"column {self.header[col]}: value {excerpt(self.cell(j, col))} is "
+                          "not a finite number", self.at(j),
+                          "fill or remove the row; values must be finite numbers")
+
+
+def _first_flagged(flags: dict[str, np.ndarray], order: dict[str, int]) -> tuple[str, int] | None:
+    """The earliest flagged sample over several channels (ties: lower column first)."""
+    first = {key: int(np.argmax(f)) for key, f in flags.items() if f.any()}
+    if not first:
+        return None
+    key = min(first, key=lambda k: (first[k], order[k]))
+    return key, first[key]
+
+
+def _read_table(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...],
+                min_rows: int) -> tuple[dict[str, np.ndarray], _Table]:
+    """The checked SI channels of a trace CSV, and the table they came from."""
+    path = Path(path)
+    where = str(path)
+    table = _Table(_read_bytes(path, where), where)
+    found = _parse_header(table.header, table.hwhere, required, required + optional)
+    if table.n < min_rows:
+        raise TraceError(f"a trace needs at least {min_rows} data rows, got {table.n}", where,
+                         "record a longer run")
+    column = {_SI_NAME[qty]: index for qty, (index, _, _) in found.items()}
+    values = table.numbers(sorted(column.values()))
+    raw = {key: values[index] for key, index in column.items()}
+    bad = _first_flagged({key: ~np.isfinite(v) for key, v in raw.items()}, column)
+    if bad is not None:
+        raise table.not_a_number(bad[1], column[bad[0]])
+    arrs = {_SI_NAME[qty]: raw[_SI_NAME[qty]] * factor for qty, (_, _, factor) in found.items()}
+    over = _first_flagged({key: np.abs(a) > LIMITS[key] for key, a in arrs.items()}, column)
+    if over is not None:
+        key = over[0]
+        _check_range(key, arrs[key], table.at, lambda j: excerpt(table.cell(j, column[key])),
+                     column=table.header[column[key]])
+    _check_time(arrs["time_s"], table.at)
+    return arrs, table
+
+
 def read_channels(path: str | Path, required: tuple[str, ...] = _REQUIRED,
                   optional: tuple[str, ...] = ("steer_rate",) + _OPTIONAL,
                   min_rows: int = 2) -> dict[str, np.ndarray]:
@@ -265,7 +580,9 @@ def read_channels(path: str | Path, required: tuple[str, ...] = _REQUIRED,
     Parameters
     ----------
     path : str or Path
-        The CSV file (header required, ``#`` comment lines allowed).
+        The CSV file (header required; lines starting with ``#`` and blank
+        lines are skipped but counted, so messages give the file's own line
+        numbers).
     required, optional : tuple of str
         Quantities (``"time"``, ``"steer_angle"``, ``"torque"``, ...) that must or
         may be present; columns of other quantities are ignored.
@@ -280,44 +597,17 @@ def read_channels(path: str | Path, required: tuple[str, ...] = _REQUIRED,
     Raises
     ------
     TraceError
-        With the file, line and column named.
+        With the file, line and column named: for a file that cannot be read
+        or is not UTF-8 text, a row with more or fewer fields than the header,
+        broken quoting, a cell that is not a finite number, a value beyond
+        :data:`LIMITS`, and time that is not increasing and uniform with a step
+        of at least :data:`MIN_STEP_S`.
     """
-    path = Path(path)
-    where = str(path)
-    if not path.is_file():
-        raise TraceError("file not found", where, "check the path")
-    try:
-        df = pd.read_csv(path, dtype=str, skipinitialspace=True, keep_default_na=False,
-                         comment="#")
-    except pd.errors.EmptyDataError:
-        raise TraceError("file is empty", where, "a trace CSV needs a header and data rows") \
-            from None
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise TraceError(f"not a readable CSV ({first})", where,
-                         "save the file as comma-separated text with a header row") from None
-    found = _parse_header(list(df.columns), where, required, required + optional)
-    n = len(df)
-    if n < min_rows:
-        raise TraceError(f"a trace needs at least {min_rows} data rows, got {n}", where,
-                         "record a longer run")
-    arrs: dict[str, np.ndarray] = {}
-    for qty, (col, factor) in found.items():
-        raw = df[col].str.strip()
-        vals = pd.to_numeric(raw, errors="coerce").to_numpy(dtype=float)
-        bad = ~np.isfinite(vals)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise TraceError(f"column {col.strip()}: value {raw.iloc[i]!r} is not a finite "
-                             "number", f"{where}: line {i + 2}",
-                             "fill or remove the row; values must be finite numbers")
-        arrs[_SI_NAME[qty]] = vals * factor
-    _check_time(arrs["time_s"], where, line_offset=2)
-    return arrs
+    return _read_table(path, required, optional, min_rows)[0]
 
 
 def load_trace(path: str | Path, name: str | None = None) -> Trace:
-    """Load and validate a trace CSV (DESIGN.md s4).
+    """Load and validate a trace CSV (format: docs/traces.md).
 
     Columns ``time_s``, ``steer_angle_rad`` (or ``_deg``) and ``torque_nm`` are
     required; ``steer_rate_rad_s`` (or ``_deg_s``) is derived from the angle if
@@ -334,11 +624,8 @@ def load_trace(path: str | Path, name: str | None = None) -> Trace:
     Raises
     ------
     TraceError
-        With the file, line and column named.
+        With the file, line and column named (see :func:`read_channels`).
     """
-    arrs = read_channels(path)
-    return Trace.from_arrays(arrs["time_s"], arrs["steer_angle_rad"], arrs["torque_nm"],
-                             arrs.get("steer_rate_rad_s"), speed_m_s=arrs.get("speed_m_s"),
-                             lat_accel_m_s2=arrs.get("lat_accel_m_s2"),
-                             yaw_rate_rad_s=arrs.get("yaw_rate_rad_s"),
-                             name=name or Path(path).stem, source=str(path))
+    arrs, table = _read_table(path, _REQUIRED, ("steer_rate",) + _OPTIONAL, 2)
+    full = {key: arrs.get(key) for key in _SI_NAME.values()}
+    return Trace._checked(full, name or Path(path).stem, str(path), table.at)

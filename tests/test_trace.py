@@ -119,7 +119,8 @@ def test_fix_is_suggested(tmp_path, monkeypatch):
 def test_from_arrays_validation():
     with pytest.raises(TraceError, match="has 2 samples but time_s has 3"):
         Trace.from_arrays([0, 1, 2], [0, 1], [0, 1, 2])
-    with pytest.raises(TraceError, match="sample 1 is nan"):
+    with pytest.raises(TraceError, match="sample 1: column steer_angle_rad: value nan is not "
+                                         "finite"):
         Trace.from_arrays([0, 1, 2], [0, np.nan, 1], [0, 1, 2])
     with pytest.raises(TraceError, match="at least 2 samples"):
         Trace.from_arrays([0], [0], [0])
