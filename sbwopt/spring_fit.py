@@ -12,24 +12,49 @@ a = |θ| and b = τ·sign(θ) the loss is
 
     ρ = pos(b − k·a)² + W·pos(k·a − b)²,
 
-a convex, piecewise-quadratic function of k.  It is solved as a QP by cvxpy
-with Clarabel on scaled data (angles by max|θ|, torques by max|τ|, so the
-scaled rate and every coefficient are of order one), then *polished*: J' is
-continuous, non-decreasing and piecewise linear with breakpoints b_i/a_i, so
-sorting the breakpoints locates the piece that holds its zero and the minimiser
-there is closed-form (:func:`_exact_minimiser`).  The polish gives the last
-digits the interior-point solver leaves open (its rate is good to about 1e-8
-relative, the polish to rounding); the QP's rate is checked against it and a
-disagreement beyond ``_QP_AGREEMENT_RTOL`` is a :class:`SolverError`.
+a convex, piecewise-quadratic function of k.  Writing m = w·a² (a sample's
+*mass*) and t = b/a (its *breakpoint*, the rate at which the spring matches it
+exactly), each term is m·[pos(t − k)² + W·pos(k − t)²]: J depends on the data
+only through the breakpoints and their masses.
 
-With W = 1 and no bounds the result is the least-squares slope through the
-origin, Σ w·θ·τ / Σ w·θ² (:func:`least_squares_rate`).  Samples count equally
-within a trace (the thesis regresses sample by sample); w_j weights whole
-traces.
+**Sufficient statistics** (:class:`SortedLoss`).  The breakpoints are sorted
+once and the prefix sums of m and m·t taken over that order.  A sample
+over-torques exactly when k > t, so with j(k) = #{t < k}
+
+    J'(k)/2 = (A + (W − 1)·M_j)·k − (S + (W − 1)·T_j),
+
+A = Σm, S = Σm·t and M_j, T_j the prefix sums of the first j: one binary search
+evaluates J' anywhere, O(log n).  J' is continuous and non-decreasing, so its
+zero lies on one piece between consecutive breakpoints, found by a binary
+search over them, and is closed-form there (:meth:`SortedLoss.minimiser`).
+Sorting makes the whole solve O(n log n), vectorised, with memory of a few
+arrays of n floats.
+
+**The QP** (cvxpy + Clarabel) is kept as the formulation, on a compact problem
+whose size does not grow with n: the sorted samples are grouped into at most
+``_QP_PIECES`` bins of equal mass and each bin is replaced by one sample of
+its mass at its centroid (:meth:`SortedLoss.pieces`).  A bin lying wholly on
+one side of k contributes exactly the same J' as its samples (the centroid
+keeps Σm and Σm·t), so the compact QP differs from J only in the one bin that
+straddles k; there the difference in J' is at most 2·|W − 1|·m_g·d, with d
+the distance from k to the nearer end of that bin.  J is strongly convex
+(J'' ≥ 2·min(1, W)·A), so the QP's rate is within
+|W − 1|·m_g·d / (min(1, W)·A) of the exact one; that bound (plus the
+interior-point tolerance) is checked and a disagreement is a
+:class:`SolverError`.  With W = 1, or with no more samples than bins, the
+compact QP is exact.
+
+Everything runs on scaled data (angles by max|θ|, torques by max|τ|, weights by
+their largest) so that every coefficient is of order one and no product can
+overflow.  With W = 1 and no bounds the result is the least-squares slope
+through the origin, Σ w·θ·τ / Σ w·θ² (:func:`least_squares_rate`).  Samples
+count equally within a trace (the thesis regresses sample by sample); w_j
+weights whole traces.
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -39,9 +64,17 @@ import numpy as np
 from .errors import SolverError, UsageError
 from .trace import Trace
 
-__all__ = ["SpringFit", "fit_spring", "least_squares_rate"]
+__all__ = ["SpringFit", "SortedLoss", "fit_spring", "least_squares_rate",
+           "WEIGHT_RANGE", "OVER_WEIGHT_RANGE"]
 
+#: interior-point slack of the QP's rate against the exact one, relative, scaled units
 _QP_AGREEMENT_RTOL = 1e-4
+#: most pieces of the compact QP (bins of equal mass)
+_QP_PIECES = 256
+#: a trace weight is 0 (the trace is dropped) or within this range (weights are relative)
+WEIGHT_RANGE = (1e-6, 1e6)
+#: range of the over-torque weight W
+OVER_WEIGHT_RANGE = (1e-3, 1e3)
 
 
 @dataclass(frozen=True)
@@ -61,7 +94,7 @@ class SpringFit:
     bound_active : str or None
         ``"min"`` or ``"max"`` where the optimum lies on a bound.
     qp_rate_nm_per_rad : float
-        The rate as the QP solver returned it, before polishing.
+        The rate of the compact QP as Clarabel returned it, before the exact solve.
     objective : float
         J(k) in N·m² (sum over samples of the weighted squared residual).
     rms_residual_nm : float
@@ -72,6 +105,8 @@ class SpringFit:
         Share of samples where the spring over-torques, %.
     n_samples : int
         Samples over all traces.
+    qp_pieces : int
+        Pieces (equal-mass bins of breakpoints) of the compact QP.
     """
 
     rate_nm_per_rad: float
@@ -86,6 +121,7 @@ class SpringFit:
     max_abs_residual_nm: float
     over_torque_pct: float
     n_samples: int
+    qp_pieces: int = 0
 
     @property
     def rate_nm_per_deg(self) -> float:
@@ -107,27 +143,46 @@ class SpringFit:
             "max_abs_residual_nm": self.max_abs_residual_nm,
             "over_torque_pct": self.over_torque_pct,
             "n_samples": self.n_samples,
+            "qp_pieces": self.qp_pieces,
         }
 
 
-def _stack(traces: Sequence[Trace], weights: Sequence[float] | None):
-    if not traces:
-        raise UsageError("no traces given to fit a spring to", "spring", "give one or more traces")
-    w = _check_weights(len(traces), weights)
-    theta = np.concatenate([np.asarray(t.steer_angle_rad) for t in traces])
-    tau = np.concatenate([np.asarray(t.torque_nm) for t in traces])
-    ws = np.concatenate([np.full(t.n, wi) for t, wi in zip(traces, w, strict=True)])
-    return theta, tau, ws
-
-
+# ----------------------------------------------------------------------------- checks
 def _check_weights(n_traces: int, weights: Sequence[float] | None) -> np.ndarray:
-    """Per-trace weights as an array (1 each by default), checked."""
-    w = np.ones(n_traces) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != (n_traces,) or not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
-        raise UsageError(f"expected {n_traces} trace weight{'s' if n_traces != 1 else ''} "
-                         f"(one per trace, >= 0, not all zero), got "
-                         f"{np.atleast_1d(w).tolist()}", "spring weights",
-                         "give one finite weight >= 0 per trace")
+    """Per-trace weights as an array (1 each by default), checked.
+
+    Each weight is 0 (the trace is dropped) or within :data:`WEIGHT_RANGE`; not all are 0.
+    """
+    lo, hi = WEIGHT_RANGE
+    fix = (f"give one weight per trace, each 0 (drop the trace) or between {lo:g} and "
+           f"{hi:g}; weights are relative, e.g. 1 and 3")
+    if weights is None:
+        return np.ones(n_traces)
+    try:
+        w = np.asarray(weights, dtype=float)
+    except (TypeError, ValueError):
+        raise UsageError("trace weights must be numbers", "spring weights", fix) from None
+    if w.shape != (n_traces,):
+        raise UsageError(f"expected {n_traces} trace weight{'s' if n_traces != 1 else ''}, "
+                         f"got {w.size}", "spring weights", fix)
+    for i, wi in enumerate(w.tolist()):
+        if not (wi == 0.0 or lo <= wi <= hi):     # NaN fails both
+            raise UsageError(f"weight {i + 1} is {wi:g}", "spring weights", fix)
+    if not np.any(w > 0):
+        raise UsageError("every trace weight is 0", "spring weights", fix)
+    return w
+
+
+def _check_over_weight(over_weight: float) -> float:
+    lo, hi = OVER_WEIGHT_RANGE
+    try:
+        w = float(over_weight)
+    except (TypeError, ValueError):
+        w = math.nan
+    if not lo <= w <= hi:
+        raise UsageError(f"the over-weight must be between {lo:g} and {hi:g}, got {w:g}",
+                         "over_weight",
+                         "use 1 for plain least squares, > 1 to penalise over-torque more")
     return w
 
 
@@ -139,73 +194,325 @@ def _no_steering() -> UsageError:
 def _check_bounds(min_rate_nm_per_rad: float | None,
                   max_rate_nm_per_rad: float | None) -> tuple[float, float]:
     """The bounds as floats (±inf where absent), checked."""
-    lo = -np.inf if min_rate_nm_per_rad is None else float(min_rate_nm_per_rad)
-    hi = np.inf if max_rate_nm_per_rad is None else float(max_rate_nm_per_rad)
-    for name, val, flag in (("minimum", min_rate_nm_per_rad, "--min"),
-                            ("maximum", max_rate_nm_per_rad, "--max")):
-        if val is not None and not np.isfinite(float(val)):
-            raise UsageError(f"the {name} rate must be a finite number, got {val!r}", flag,
+    vals = []
+    for name, val, key in (("minimum", min_rate_nm_per_rad, "min_rate_nm_per_rad"),
+                           ("maximum", max_rate_nm_per_rad, "max_rate_nm_per_rad")):
+        if val is None:
+            vals.append(None)
+            continue
+        try:
+            v = float(val)
+        except (TypeError, ValueError):
+            v = math.nan
+        if not math.isfinite(v):
+            raise UsageError(f"the {name} rate must be a finite number, got {v:g}", key,
                              "give a rate in N·m/rad or leave the bound out")
+        vals.append(v)
+    lo = -np.inf if vals[0] is None else vals[0]
+    hi = np.inf if vals[1] is None else vals[1]
     if lo > hi:
         raise UsageError(f"the minimum rate {lo:g} N·m/rad is above the maximum {hi:g} N·m/rad",
-                         "--min/--max", "swap the bounds")
-    return lo, hi
+                         "min_rate_nm_per_rad/max_rate_nm_per_rad", "swap the bounds")
+    return float(lo), float(hi)
 
 
-def least_squares_rate(traces: Sequence[Trace], weights: Sequence[float] | None = None) -> float:
-    """Weighted least-squares slope through the origin, Σ w·θ·τ / Σ w·θ², N·m/rad."""
-    theta, tau, w = _stack(traces, weights)
-    den = float(np.dot(w, theta**2))
-    if den <= 0:
+# ----------------------------------------------------------------------------- data
+@dataclass(frozen=True, eq=False)
+class _Scaled:
+    """The traces' arrays with the scales that bring them to order one.
+
+    Scaled data are θ/θ_s, τ/τ_s and w/w_s; the arrays are kept unscaled (no
+    copies) and scaled where they are used.
+    """
+
+    theta: list[np.ndarray]
+    tau: list[np.ndarray]
+    weight: np.ndarray          # per trace, scaled: largest 1
+    weight_scale: float         # max w
+    angle_scale: float          # max|θ| over traces of positive weight, rad
+    torque_scale: float         # max|τ| over traces of positive weight (1 if all 0), N·m
+
+    @property
+    def rate_scale(self) -> float:
+        """N·m/rad per scaled rate unit."""
+        return self.torque_scale / self.angle_scale
+
+
+def _scaled(traces: Sequence[Trace], weights: Sequence[float] | None) -> _Scaled:
+    if not traces:
+        raise UsageError("no traces given to fit a spring to", "spring", "give one or more traces")
+    w = _check_weights(len(traces), weights)
+    thetas = [np.asarray(t.steer_angle_rad, dtype=float) for t in traces]
+    taus = [np.asarray(t.torque_nm, dtype=float) for t in traces]
+    live = [i for i in range(len(traces)) if w[i] > 0 and thetas[i].size]
+    th_s = max((float(np.max(np.abs(thetas[i]))) for i in live), default=0.0)
+    if not th_s > 0:
         raise _no_steering()
-    return float(np.dot(w, theta * tau) / den)
+    tq_s = max((float(np.max(np.abs(taus[i]))) for i in live if taus[i].size), default=0.0)
+    tq_s = tq_s or 1.0
+    if not (math.isfinite(th_s) and math.isfinite(tq_s) and 0 < tq_s / th_s < math.inf):
+        raise UsageError("the traces' angles or torques are not finite numbers of a usable "
+                         "size", "spring", "check the traces' units")
+    w_s = float(w.max())
+    return _Scaled(theta=thetas, tau=taus, weight=w / w_s, weight_scale=w_s,
+                   angle_scale=th_s, torque_scale=tq_s)
 
 
-def _loss_parts(k: float, a: np.ndarray, b: np.ndarray, w: np.ndarray, over_weight: float):
-    over = k * a > b
-    c = np.where(over, over_weight, 1.0) * w
-    return over, c
+# ----------------------------------------------------------------------------- exact solve
+@dataclass(frozen=True, eq=False)
+class SortedLoss:
+    """J(k) on sufficient statistics: sorted breakpoints and prefix sums of their masses.
+
+    Build with :meth:`from_samples`.  Units are those of the samples given
+    (:func:`fit_spring` passes scaled data).
+
+    Attributes
+    ----------
+    t : ndarray
+        Breakpoints b/a, sorted ascending.
+    cum_m : ndarray
+        Inclusive prefix sums of the masses m = w·a² in that order.
+    cum_mt : ndarray
+        Inclusive prefix sums of m·t = w·a·b in that order.
+    over_weight : float
+        W.
+    """
+
+    t: np.ndarray
+    cum_m: np.ndarray
+    cum_mt: np.ndarray
+    over_weight: float
+
+    @classmethod
+    def from_samples(cls, a: np.ndarray, b: np.ndarray, w: np.ndarray,
+                     over_weight: float) -> SortedLoss:
+        """From a = |θ|, b = τ·sign(θ) and sample weights w; samples without mass drop out."""
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        w = np.broadcast_to(np.asarray(w, dtype=float), a.shape)
+        m = w * a * a
+        keep = m > 0
+        if not np.all(keep):
+            a, b, m = a[keep], b[keep], m[keep]
+        return cls._sorted(b / a, m, over_weight)
+
+    @classmethod
+    def _sorted(cls, t: np.ndarray, m: np.ndarray, over_weight: float) -> SortedLoss:
+        """Sort breakpoints t (masses m > 0) and take the prefix sums; reuses m's memory."""
+        order = np.argsort(t)
+        t = t[order]
+        m = m[order]
+        del order
+        cum_m = np.cumsum(m)
+        np.multiply(m, t, out=m)
+        np.cumsum(m, out=m)
+        return cls(t=t, cum_m=cum_m, cum_mt=m, over_weight=float(over_weight))
+
+    @property
+    def n(self) -> int:
+        """Number of breakpoints."""
+        return len(self.t)
+
+    @property
+    def total_mass(self) -> float:
+        """A = Σ m."""
+        return float(self.cum_m[-1])
+
+    def _prefix(self, j: int) -> tuple[float, float]:
+        """Σ m and Σ m·t over the first j breakpoints."""
+        if j <= 0:
+            return 0.0, 0.0
+        return float(self.cum_m[j - 1]), float(self.cum_mt[j - 1])
+
+    def _line(self, j: int) -> tuple[float, float]:
+        """J'/2 = den·k − num on the piece where the first j breakpoints over-torque."""
+        pm, pmt = self._prefix(j)
+        w1 = self.over_weight - 1.0
+        return float(self.cum_m[-1]) + w1 * pm, float(self.cum_mt[-1]) + w1 * pmt
+
+    def slope(self, k: float) -> float:
+        """J'(k)/2 (scaled units), O(log n)."""
+        j = int(np.searchsorted(self.t, k, side="left"))
+        den, num = self._line(j)
+        return den * float(k) - num
+
+    def minimiser(self, lo: float = -np.inf, hi: float = np.inf) -> float:
+        """The exact minimiser of J on [lo, hi].
+
+        Binary search for the first breakpoint at which J' ≥ 0 (J' taken on the
+        piece to its right, where it is continuous), then the closed form
+        num/den on the piece to its left, kept inside that piece against
+        rounding and clipped to the bounds (J is convex).
+        """
+        first, last = 0, self.n                 # J' at t[i] on the piece of i + 1 over
+        while first < last:
+            mid = (first + last) // 2
+            den, num = self._line(mid + 1)
+            if float(self.t[mid]) * den - num < 0.0:
+                first = mid + 1
+            else:
+                last = mid
+        j = first                               # breakpoints with J' < 0
+        den, num = self._line(j)
+        k = num / den
+        left = float(self.t[j - 1]) if j > 0 else -np.inf
+        right = float(self.t[j]) if j < self.n else np.inf
+        k = min(max(k, left), right)
+        return float(min(max(k, lo), hi))
+
+    def pieces(self, n_pieces: int) -> dict[str, np.ndarray]:
+        """Equal-mass bins of the sorted breakpoints, at most ``n_pieces``.
+
+        Returns
+        -------
+        dict
+            ``mass`` (Σ m per bin), ``centroid`` (Σ m·t / Σ m), ``left``,
+            ``right`` (its first and last breakpoint).
+        """
+        if self.n <= n_pieces:
+            edges = np.arange(self.n + 1)
+        else:
+            quant = self.total_mass * np.arange(1, n_pieces) / n_pieces
+            inner = np.searchsorted(self.cum_m, quant, side="left") + 1
+            edges = np.unique(np.concatenate([[0], np.clip(inner, 1, self.n - 1), [self.n]]))
+        cm = np.concatenate([[0.0], self.cum_m[edges[1:] - 1]])
+        cmt = np.concatenate([[0.0], self.cum_mt[edges[1:] - 1]])
+        mass = np.diff(cm)
+        keep = mass > 0
+        mass, moment = mass[keep], np.diff(cmt)[keep]
+        lo_idx, hi_idx = edges[:-1][keep], edges[1:][keep] - 1
+        centroid = np.clip(moment / mass, self.t[lo_idx], self.t[hi_idx])
+        return {"mass": mass, "centroid": centroid, "left": self.t[lo_idx],
+                "right": self.t[hi_idx]}
 
 
 def _exact_minimiser(a: np.ndarray, b: np.ndarray, w: np.ndarray, W: float,
                      lo: float, hi: float) -> float:
-    """Exact minimiser of the piecewise-quadratic loss J on [lo, hi], N·m/rad.
-
-    With t_i = b_i/a_i (a_i > 0) sorted ascending, sample i over-torques for
-    k > t_i, so on the piece t_(j) ≤ k ≤ t_(j+1) the first j sorted samples
-    carry the weight W·w and the rest w, and
-
-        J'(k)/2 = k·(Σ w·a² + (W − 1)·S_A,j) − (Σ w·a·b + (W − 1)·S_B,j)
-
-    with S_A,j, S_B,j the cumulative sums of w·a² and w·a·b over the first j.
-    J' is continuous and non-decreasing, so its zero lies on the piece whose
-    left breakpoint has J' < 0 and right breakpoint J' ≥ 0; there it is
-    closed-form.  J is convex, so clipping to [lo, hi] gives the bounded
-    minimiser.  Samples with a_i = 0 do not depend on k and drop out.
-    """
-    keep = (a > 0) & (w > 0)
-    a, b, w = a[keep], b[keep], w[keep]
-    with np.errstate(over="ignore", divide="ignore"):   # |t| = inf sorts to an end
-        return _root_on_pieces(a, b, w, W, b / a, lo, hi)
+    """Exact minimiser of the piecewise-quadratic loss J on [lo, hi] (units of b/a)."""
+    return SortedLoss.from_samples(a, b, w, W).minimiser(lo, hi)
 
 
-def _root_on_pieces(a, b, w, W, t, lo, hi) -> float:
-    order = np.argsort(t, kind="stable")
-    t, a, b, w = t[order], a[order], b[order], w[order]
-    wa2, wab = w * a * a, w * a * b
-    tot_a, tot_b = float(wa2.sum()), float(wab.sum())
-    s_a = np.concatenate([[0.0], np.cumsum(wa2)])   # piece j = 0..m: first j over
-    s_b = np.concatenate([[0.0], np.cumsum(wab)])
-    den = tot_a + (W - 1.0) * s_a                    # > 0: every term is a positive weight
-    num = tot_b + (W - 1.0) * s_b
-    # J'/2 at breakpoint t_(j) (j = 1..m), evaluated on piece j (continuous there)
-    g = t * den[1:] - num[1:]
-    j = int(np.count_nonzero(g < 0.0))               # breakpoints with J' < 0
-    k = float(num[j] / den[j])
-    left = t[j - 1] if j > 0 else -np.inf
-    right = t[j] if j < len(t) else np.inf
-    k = min(max(k, left), right)                     # guards rounding at a kink
-    return min(max(k, lo), hi)
+def _trace_samples(th: np.ndarray, tq: np.ndarray, weight: float, th_s: float, tq_s: float
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints t = b/a and masses m = w·a² of one trace's samples of positive mass (scaled)."""
+    a = np.abs(th)
+    a *= 1.0 / th_s
+    m = np.square(a)
+    m *= weight
+    keep = m > 0
+    t = np.sign(th)
+    t *= tq
+    t *= 1.0 / tq_s
+    if not np.all(keep):
+        a, m, t = a[keep], m[keep], t[keep]
+    t /= a
+    return t, m
+
+
+def _sorted_loss(data: _Scaled, over_weight: float) -> SortedLoss:
+    """Breakpoints and masses of every sample of positive mass, sorted (scaled units)."""
+    parts = [_trace_samples(th, tq, wj, data.angle_scale, data.torque_scale)
+             for th, tq, wj in zip(data.theta, data.tau, data.weight, strict=True)
+             if wj > 0 and th.size]
+    if not any(t.size for t, _ in parts):
+        raise _no_steering()
+    if len(parts) == 1:
+        (t, m), = parts
+    else:
+        t = np.concatenate([p[0] for p in parts])
+        m = np.concatenate([p[1] for p in parts])
+    del parts
+    return SortedLoss._sorted(t, m, over_weight)
+
+
+# ----------------------------------------------------------------------------- the QP
+def _solve_qp(pieces: dict[str, np.ndarray], W: float, lo: float, hi: float):
+    """The compact QP in the scaled rate; returns (rate, status)."""
+    import cvxpy as cp
+
+    mass = pieces["mass"] / float(pieces["mass"].sum())
+    s = np.sqrt(mass)
+    c = s * pieces["centroid"]
+    # the QP's minimiser lies within the centroids' hull: bounds beyond it act at its ends
+    c_lo, c_hi = float(pieces["centroid"].min()), float(pieces["centroid"].max())
+    q_lo, q_hi = min(max(lo, c_lo), c_hi), min(max(hi, c_lo), c_hi)
+    # ---- variables
+    ks = cp.Variable(name="k_scaled")
+    # ---- objective
+    under = cp.pos(c - ks * s)
+    over = cp.pos(ks * s - c)
+    objective = cp.Minimize(cp.sum_squares(under) + W * cp.sum_squares(over))
+    # ---- constraints
+    cons = []
+    if q_lo > c_lo:
+        cons.append(ks >= q_lo)
+    if q_hi < c_hi:
+        cons.append(ks <= q_hi)
+    # ---- solve
+    prob = cp.Problem(objective, cons)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)   # cvxpy's "may be inaccurate"
+            prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9, tol_feas=1e-9)
+    except cp.error.SolverError as exc:
+        raise SolverError(f"the spring QP failed ({str(exc)[:80]})", "spring QP",
+                          "report the traces that cause it", status="solver_error") from None
+    value = None if ks.value is None else float(ks.value)
+    if (prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or value is None
+            or not math.isfinite(value)):
+        raise SolverError(f"the spring QP ended with status {prob.status!r}", "spring QP",
+                          "report the traces that cause it", status=str(prob.status))
+    return value, str(prob.status)
+
+
+def _binning_bound(pieces: dict[str, np.ndarray], k: float, W: float, total: float) -> float:
+    """How far the compact QP's minimiser can be from J's, at the QP's rate k (scaled)."""
+    inside = (pieces["left"] < k) & (k < pieces["right"])
+    if not np.any(inside):
+        return 0.0
+    d = np.minimum(k - pieces["left"][inside], pieces["right"][inside] - k)
+    return abs(W - 1.0) * float(np.max(pieces["mass"][inside] * d)) / (min(1.0, W) * total)
+
+
+# ----------------------------------------------------------------------------- API
+def least_squares_rate(traces: Sequence[Trace], weights: Sequence[float] | None = None) -> float:
+    """Weighted least-squares slope through the origin, Σ w·θ·τ / Σ w·θ², N·m/rad."""
+    data = _scaled(traces, weights)
+    num = den = 0.0
+    for th, tq, wj in zip(data.theta, data.tau, data.weight, strict=True):
+        if wj > 0:
+            th_n = th / data.angle_scale
+            num += wj * float(np.dot(th_n, tq / data.torque_scale))
+            den += wj * float(np.dot(th_n, th_n))
+    if den <= 0:
+        raise _no_steering()
+    return float(num / den * data.rate_scale)
+
+
+def _statistics(data: _Scaled, k_s: float, W: float) -> dict[str, float]:
+    """Objective, residuals and over-torque share at the scaled rate k_s (physical units)."""
+    obj = sq = wsum = 0.0
+    worst = 0.0
+    n_over = n = 0
+    for th, tq, wj in zip(data.theta, data.tau, data.weight, strict=True):
+        n += th.size
+        if not th.size:
+            continue
+        r = th * (-k_s / data.angle_scale)
+        r += tq * (1.0 / data.torque_scale)      # (τ − k·θ)/τ_s
+        worst = max(worst, float(np.max(np.abs(r))))
+        over = np.less(r * th, 0.0)             # k·a > b where θ ≠ 0
+        n_over += int(np.count_nonzero(over))
+        if wj > 0:
+            np.square(r, out=r)
+            sq += wj * float(r.sum())
+            wsum += wj * th.size
+            r[th == 0] = 0.0                    # b = 0 there: no loss
+            obj += wj * (float(r.sum()) + (W - 1.0) * float(r[over].sum()))
+    tq_s = data.torque_scale
+    return {"objective": obj * data.weight_scale * tq_s * tq_s,
+            "rms": math.sqrt(sq / wsum) * tq_s if wsum > 0 else 0.0,
+            "max_abs": worst * tq_s, "over_pct": 100.0 * n_over / n if n else 0.0}
 
 
 def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
@@ -218,9 +525,11 @@ def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
     traces : sequence of Trace
         Demand traces (θ in rad, τ in N·m).
     weights : sequence of float, optional
-        Per-trace weights w_j (1 each by default).
+        Per-trace weights w_j (1 each by default): relative, each 0 (drops the
+        trace) or within :data:`WEIGHT_RANGE`.
     over_weight : float
-        Weight W ≥ 1 is the usual choice (over-torque costs more); any W > 0 is allowed.
+        Weight W of over-torque, within :data:`OVER_WEIGHT_RANGE`; W ≥ 1 is the
+        usual choice (over-torque costs more).
     min_rate_nm_per_rad, max_rate_nm_per_rad : float, optional
         Bounds on k, N·m/rad.
 
@@ -233,67 +542,46 @@ def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
     UsageError
         On bad weights or bounds, or traces without steering.
     SolverError
-        If the QP does not solve to optimality.
+        If the QP does not solve to optimality, disagrees with the exact solve
+        beyond its bound, or a result is not a finite number.
     """
-    import cvxpy as cp
-
-    if not np.isfinite(float(over_weight)) or over_weight <= 0:
-        raise UsageError(f"the over-weight must be a number > 0, got {over_weight!r}",
-                         "--over-weight",
-                         "use 1 for plain least squares, > 1 to penalise over-torque more")
+    W = _check_over_weight(over_weight)
     lo, hi = _check_bounds(min_rate_nm_per_rad, max_rate_nm_per_rad)
-    theta, tau, w = _stack(traces, weights)
-    a = np.abs(theta)
-    b = tau * np.sign(theta)
-    if not np.any((a > 0) & (w > 0)):
-        raise _no_steering()
-    # ---- scale to order one: k = ks · (τ_scale / θ_scale)
-    th_s = float(a.max())
-    tq_s = float(np.abs(tau).max()) or 1.0
-    scale = tq_s / th_s
-    a_n, b_n = a / th_s, b / tq_s
-    sw = np.sqrt(w / w.sum())
-    # ---- variables
-    ks = cp.Variable(name="k_scaled")
-    # ---- objective
-    under = cp.pos(cp.multiply(sw, b_n) - ks * (sw * a_n))
-    over = cp.pos(ks * (sw * a_n) - cp.multiply(sw, b_n))
-    objective = cp.Minimize(cp.sum_squares(under) + over_weight * cp.sum_squares(over))
-    # ---- constraints
-    cons = []
-    if np.isfinite(lo):
-        cons.append(ks >= lo / scale)
-    if np.isfinite(hi):
-        cons.append(ks <= hi / scale)
-    # ---- solve
-    prob = cp.Problem(objective, cons)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)   # cvxpy's "may be inaccurate"
-            prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9, tol_feas=1e-9)
-    except cp.error.SolverError as exc:
-        raise SolverError(f"the spring QP failed ({exc})", "spring QP",
-                          "report the traces that cause it", status="solver_error") from None
-    if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or ks.value is None:
-        raise SolverError(f"the spring QP ended with status {prob.status!r}", "spring QP",
-                          "report the traces that cause it", status=str(prob.status))
-    k_qp = float(ks.value) * scale
-    # ---- post-process: exact polish, checked against the QP
-    k = _exact_minimiser(a, b, w, over_weight, lo, hi)
-    tol = _QP_AGREEMENT_RTOL * max(abs(k), scale)   # scaled units: degenerate bounds converge slowly
-    if abs(k - k_qp) > tol:
-        raise SolverError(f"the spring QP's rate {k_qp:.9g} N·m/rad and its exact polish "
-                          f"{k:.9g} N·m/rad disagree", "spring QP",
-                          "report the traces that cause it", status=str(prob.status))
-    over_mask, c = _loss_parts(k, a, b, w, over_weight)
-    resid = tau - k * theta
-    bound = "min" if np.isfinite(lo) and k == lo else ("max" if np.isfinite(hi) and k == hi
-                                                       else None)
+    data = _scaled(traces, weights)
+    scale = data.rate_scale
+    lo_s, hi_s = lo / scale, hi / scale
+    loss = _sorted_loss(data, W)
+    # ---- the exact minimiser on sufficient statistics
+    k_s = loss.minimiser(lo_s, hi_s)
+    # ---- the compact QP, checked against it
+    pieces = loss.pieces(_QP_PIECES)
+    del loss
+    k_qp_s, status = _solve_qp(pieces, W, lo_s, hi_s)
+    k_qp_s = min(max(k_qp_s, lo_s), hi_s)
+    allowed = (_binning_bound(pieces, k_qp_s, W, float(pieces["mass"].sum()))
+               + _QP_AGREEMENT_RTOL * max(abs(k_s), 1.0))
+    if not abs(k_s - k_qp_s) <= allowed:
+        raise SolverError(f"the spring QP's rate {k_qp_s * scale:.9g} N·m/rad and the exact "
+                          f"rate {k_s * scale:.9g} N·m/rad disagree", "spring QP",
+                          "report the traces that cause it", status=status)
+    k = k_s * scale
+    if np.isfinite(lo) and k_s == lo_s:
+        k, bound = lo, "min"
+    elif np.isfinite(hi) and k_s == hi_s:
+        k, bound = hi, "max"
+    else:
+        bound = None
+    stats = _statistics(data, k_s, W)
+    for name, value in (("rate", k), ("objective", stats["objective"]),
+                        ("RMS residual", stats["rms"]), ("largest residual", stats["max_abs"])):
+        if not math.isfinite(value):
+            raise SolverError(f"the fitted {name} is not a finite number", "spring QP",
+                              "check the traces' units and magnitudes", status="not_finite")
     return SpringFit(
-        rate_nm_per_rad=k, status=str(prob.status), over_weight=float(over_weight),
+        rate_nm_per_rad=float(k), status=status, over_weight=W,
         min_rate_nm_per_rad=None if not np.isfinite(lo) else lo,
         max_rate_nm_per_rad=None if not np.isfinite(hi) else hi, bound_active=bound,
-        qp_rate_nm_per_rad=k_qp, objective=float(np.dot(c, (k * a - b) ** 2)),
-        rms_residual_nm=float(np.sqrt(np.dot(w, resid**2) / w.sum())),
-        max_abs_residual_nm=float(np.abs(resid).max()),
-        over_torque_pct=100.0 * float(np.mean(over_mask & (a > 0))), n_samples=len(theta))
+        qp_rate_nm_per_rad=float(k_qp_s * scale), objective=stats["objective"],
+        rms_residual_nm=stats["rms"], max_abs_residual_nm=stats["max_abs"],
+        over_torque_pct=stats["over_pct"], n_samples=sum(th.size for th in data.theta),
+        qp_pieces=len(pieces["mass"]))

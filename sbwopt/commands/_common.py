@@ -11,7 +11,56 @@ from typing import Any
 from ..errors import UsageError
 
 __all__ = ["add_design_flags", "design_from_args", "parse_rate", "parse_spring_rate", "dump_json",
-           "format_metrics_table"]
+           "format_metrics_table", "check_range", "check_output_file", "ensure_parent",
+           "MAX_RATE_NM_PER_RAD"]
+
+#: largest spring rate a flag accepts, N·m/rad (175 N·m/deg: no handwheel spring is stiffer)
+MAX_RATE_NM_PER_RAD = 1e4
+
+
+def _rule(lo: float | None, hi: float | None, lo_open: bool, unit: str) -> str:
+    u = f" {unit}" if unit else ""
+    if lo is not None and hi is not None and not lo_open:
+        return f"between {lo:g} and {hi:g}{u}"
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}{u}")
+    if hi is not None:
+        parts.append(f"<= {hi:g}{u}")
+    return " and ".join(parts) if parts else "a finite number"
+
+
+def check_range(value: float, flag: str, lo: float | None = None, hi: float | None = None, *,
+                lo_open: bool = False, unit: str = "", fix: str | None = None) -> float:
+    """A numeric flag checked to be finite and within [lo, hi] (lo excluded if ``lo_open``).
+
+    Parameters
+    ----------
+    value : float
+        The flag's value.
+    flag : str
+        The flag, for the message (``--speed-kph``).
+    lo, hi : float, optional
+        Range; a missing end is open.
+    lo_open : bool
+        Whether ``lo`` itself is refused.
+    unit : str
+        Unit shown in the message.
+    fix : str, optional
+        How to fix it (default: give a value in the range).
+
+    Raises
+    ------
+    UsageError
+        Naming the flag, the range and the value.
+    """
+    v = float(value)
+    ok = math.isfinite(v) and (lo is None or (v > lo if lo_open else v >= lo)) and (
+        hi is None or v <= hi)
+    if not ok:
+        rule = _rule(lo, hi, lo_open, unit)
+        raise UsageError(f"must be {rule}, got {v:g}", flag, fix or f"give {rule}")
+    return v
 
 
 def add_design_flags(p: argparse.ArgumentParser) -> None:
@@ -36,9 +85,14 @@ def parse_rate(text: str, flag: str, allow_zero: bool = False) -> float:
         from ..units import to_si  # pint's registry takes a second to build: only when needed
 
         k = to_si(text, "N*m/rad", where=flag)
+    shown = text if len(text) <= 40 else text[:37] + "..."
     if not math.isfinite(k) or k < 0 or (k == 0 and not allow_zero):
         rule = "a non-negative" if allow_zero else "a positive"
-        raise UsageError(f"{flag} must be {rule} number, got {text!r}", flag,
+        raise UsageError(f"{flag} must be {rule} number, got {shown!r}", flag,
+                         "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'")
+    if k > MAX_RATE_NM_PER_RAD:
+        raise UsageError(f"{flag} must be at most {MAX_RATE_NM_PER_RAD:g} N·m/rad (no handwheel "
+                         f"spring is stiffer), got {shown!r}", flag,
                          "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'")
     return k
 
@@ -104,11 +158,20 @@ def format_metrics_table(d: dict[str, Any]) -> str:
 
 
 def ensure_parent(path: str | Path) -> Path:
-    """The path, with a clear error if its folder cannot be made."""
+    """The path, with its folder made; a folder that cannot be made is an ``InputFileError``."""
+    from .._io import ensure_folder
+
     path = Path(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create folder {path.parent} ({exc.strerror})", str(path),
-                         "choose a writable output path") from None
+    ensure_folder(path.parent, path)
+    return path
+
+
+def check_output_file(path: str | Path, example: str = "out.csv") -> Path:
+    """An output file's path, checked before any work: its folder made, not itself a folder."""
+    from ..errors import InputFileError
+
+    path = ensure_parent(path)
+    if path.is_dir():
+        raise InputFileError("is a folder, not a file", str(path),
+                             f"give a file name, e.g. {path / example}")
     return path

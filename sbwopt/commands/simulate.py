@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..errors import UsageError
 
@@ -23,6 +24,8 @@ HELP = "simulate the vehicle model: a closed-loop manoeuvre or an open-loop stee
 
 #: open-loop manoeuvre names
 OPEN_LOOP = ("sine", "step")
+#: largest seed (numpy's generators take 64-bit seeds)
+MAX_SEED = 2**64 - 1
 #: closed-loop manoeuvre names, as sbwopt.manoeuvre.simulate.MANOEUVRE_NAMES (kept here so
 #: that building the CLI's help does not import the vehicle model; a test checks they agree)
 CLOSED_LOOP = ("iso3888-1", "highway-lane-change")
@@ -93,24 +96,102 @@ def _check_flags(args: argparse.Namespace) -> str:
             raise UsageError(f"does not apply to {what}", flag, f"drop {flag}")
     if args.offset_m is not None and args.manoeuvre != "iso3888-1":
         raise UsageError("applies to iso3888-1 only", "--offset-m", "drop --offset-m")
-    if args.seed is not None and args.seed < 0:
-        raise UsageError(f"must be >= 0, got {args.seed}", "--seed", "give a whole number, e.g. 1")
+    if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
+        shown = str(args.seed) if len(str(args.seed)) <= 24 else str(args.seed)[:21] + "..."
+        raise UsageError(f"must be between 0 and 2**64 - 1, got {shown}", "--seed",
+                         "give a whole number, e.g. 1")
+    _check_numbers(args, kind)
     return kind
+
+
+def _check_numbers(args: argparse.Namespace, kind: str) -> None:
+    """Every numeric flag inside its physical range, before anything is simulated."""
+    from ..manoeuvre.course import MAX_ISO_OFFSET_M
+    from ..manoeuvre.inputs import BYTES_PER_SAMPLE, MAX_INPUT_SAMPLES, MAX_SAMPLE_RATE_HZ
+    from ..vehicle.bicycle import MAX_STEER_ANGLE_RAD, SPEED_LIMITS_M_S
+    from ._common import check_range
+
+    lo, hi = (v * 3.6 for v in SPEED_LIMITS_M_S)
+    check_range(args.speed_kph, "--speed-kph", round(lo, 6), round(hi, 6), unit="km/h",
+                fix="give the forward speed in km/h, e.g. --speed-kph 48")
+    if args.offset_m is not None:
+        check_range(args.offset_m, "--offset-m", -MAX_ISO_OFFSET_M, MAX_ISO_OFFSET_M, unit="m",
+                    fix="the standard's offset is 3.5 m")
+    if args.amplitude_deg is not None:
+        turns = math.degrees(MAX_STEER_ANGLE_RAD)
+        check_range(args.amplitude_deg, "--amplitude-deg", -turns, turns, unit="deg",
+                    fix="give the handwheel amplitude in degrees, within 3 turns")
+    if kind not in ("sine", "step"):
+        return
+    rate = 100.0 if args.sample_rate_hz is None else args.sample_rate_hz
+    duration = 10.0 if args.duration_s is None else args.duration_s
+    check_range(rate, "--sample-rate-hz", 0.0, MAX_SAMPLE_RATE_HZ, lo_open=True, unit="Hz",
+                fix="a handwheel signal needs 1 kHz at most, e.g. 100")
+    check_range(duration, "--duration-s", 0.0, lo_open=True, unit="s",
+                fix="give the record length in seconds, e.g. 10")
+    if duration * rate > MAX_INPUT_SAMPLES:
+        gib = duration * rate * BYTES_PER_SAMPLE / 2**30
+        raise UsageError(f"{duration:g} s at {rate:g} Hz is {duration * rate:.4g} samples, about "
+                         f"{gib:,.3g} GiB to simulate; at most {MAX_INPUT_SAMPLES:,} samples",
+                         "--duration-s", "give a shorter duration or a lower --sample-rate-hz")
+    if args.frequency_hz is not None:
+        check_range(args.frequency_hz, "--frequency-hz", 0.0, 0.5 * rate, lo_open=True,
+                    unit="Hz", fix="the frequency must be below half the sample rate")
+    if args.rise_time_s is not None:
+        check_range(args.rise_time_s, "--rise-time-s", 0.0, lo_open=True, unit="s",
+                    fix="give the rise time in seconds, e.g. 0.2")
+
+
+def _warn_model_range(speed_kph: float) -> None:
+    """A warning on stderr for a speed outside the range the linear model is meant for."""
+    from ..vehicle.bicycle import MODEL_SPEED_RANGE_M_S
+
+    lo, hi = (v * 3.6 for v in MODEL_SPEED_RANGE_M_S)
+    if not lo <= speed_kph <= hi:
+        print(f"warning: --speed-kph {speed_kph:g}: outside the {lo:g}-{hi:g} km/h the linear "
+              "bicycle model is meant for; the trace is an extrapolation", file=sys.stderr)
+
+
+#: flags of the library's parameters, for its messages
+_FLAG_OF = {"duration_s": "--duration-s", "sample_rate_hz": "--sample-rate-hz",
+            "frequency_hz": "--frequency-hz", "rise_time_s": "--rise-time-s",
+            "amplitude_rad": "--amplitude-deg", "speed_m_s": "--speed-kph",
+            "iso3888-1": "--offset-m"}
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the command."""
-    import numpy as np
-
-    from ..manoeuvre.inputs import read_steer_input, sine_input, step_input
-    from ..manoeuvre.simulate import get_manoeuvre, simulate_manoeuvre
     from ..manoeuvre.thesis import measure
-    from ..vehicle.bicycle import simulate_open_loop
     from ..vehicle.params import kph_to_m_s, load_vehicle
+    from ._common import check_output_file
 
     kind = _check_flags(args)
+    check_output_file(args.output, "trace.csv")
     vehicle = load_vehicle(args.vehicle)
     speed = kph_to_m_s(args.speed_kph)
+    try:
+        trace, label = _simulate(args, kind, vehicle, speed)
+    except UsageError as exc:   # a library parameter: name its flag, or the input file
+        if exc.where == "simulate_open_loop" and args.steer_input:
+            raise UsageError(exc.what, args.steer_input, exc.fix) from None
+        if exc.where not in _FLAG_OF:
+            raise
+        raise UsageError(exc.what, _FLAG_OF[exc.where], exc.fix) from None
+    trace.save_csv(args.output)
+    _warn_model_range(args.speed_kph)
+    m = measure(trace)
+    print(f"wrote {args.output}: {label} at {args.speed_kph:g} km/h, {m.samples} samples, "
+          f"{m.duration_s:.2f} s; peak |torque| {m.peak_torque_nm:.2f} N*m, peak |a_y| "
+          f"{m.peak_lat_accel_g:.3f} g, peak |angle| {m.peak_angle_deg:.1f} deg")
+    return 0
+
+
+def _simulate(args: argparse.Namespace, kind: str, vehicle, speed: float):
+    """The trace and its label."""
+    from ..manoeuvre.inputs import read_steer_input, sine_input, step_input
+    from ..manoeuvre.simulate import get_manoeuvre, simulate_manoeuvre
+    from ..vehicle.bicycle import simulate_open_loop
+
     if kind == "closed":
         man = get_manoeuvre(args.manoeuvre, vehicle,
                             offset_m=3.5 if args.offset_m is None else args.offset_m)
@@ -124,19 +205,14 @@ def run(args: argparse.Namespace) -> int:
             duration = 10.0 if args.duration_s is None else args.duration_s
             rate = 100.0 if args.sample_rate_hz is None else args.sample_rate_hz
             if kind == "sine":
-                amp = np.deg2rad(40.0 if args.amplitude_deg is None else args.amplitude_deg)
+                amp = math.radians(40.0 if args.amplitude_deg is None else args.amplitude_deg)
                 freq = 0.4 if args.frequency_hz is None else args.frequency_hz
                 steer = sine_input(amp, freq, duration, rate)
             else:
-                amp = np.deg2rad(20.0 if args.amplitude_deg is None else args.amplitude_deg)
+                amp = math.radians(20.0 if args.amplitude_deg is None else args.amplitude_deg)
                 rise = 0.2 if args.rise_time_s is None else args.rise_time_s
                 steer = step_input(amp, duration, rate, rise_time_s=rise)
         trace = simulate_open_loop(vehicle, steer.time_s, steer.steer_angle_rad, speed,
                                    name=steer.name, source=args.steer_input)
         label = f"open loop ({steer.name})"
-    trace.save_csv(args.output)
-    m = measure(trace)
-    print(f"wrote {args.output}: {label} at {args.speed_kph:g} km/h, {m.samples} samples, "
-          f"{m.duration_s:.2f} s; peak |torque| {m.peak_torque_nm:.2f} N*m, peak |a_y| "
-          f"{m.peak_lat_accel_g:.3f} g, peak |angle| {m.peak_angle_deg:.1f} deg")
-    return 0
+    return trace, label

@@ -71,15 +71,44 @@ def _check_flags(args: argparse.Namespace) -> None:
                              f"add --energy-optimal, or drop {flag}")
 
 
+def _check_numbers(args: argparse.Namespace) -> tuple[float | None, float | None]:
+    """Range-check the numeric flags before any file is read; returns the rate bounds."""
+    from ..spring_fit import OVER_WEIGHT_RANGE, WEIGHT_RANGE
+    from ._common import check_range, parse_rate
+
+    if args.weights is not None:
+        if len(args.weights) != len(args.traces):
+            raise UsageError(f"{len(args.weights)} weights for {len(args.traces)} traces",
+                             "--weights", "give one weight per trace, in the order of the traces")
+        w_lo, w_hi = WEIGHT_RANGE
+        for w in args.weights:
+            if w != 0.0:
+                check_range(w, "--weights", w_lo, w_hi,
+                            fix=f"give each weight as 0 (drop the trace) or between {w_lo:g} "
+                                f"and {w_hi:g}; weights are relative, e.g. 1 and 3")
+        if not any(w > 0 for w in args.weights):
+            raise UsageError("every weight is 0", "--weights", "give at least one weight > 0")
+    if args.over_weight is not None:
+        check_range(args.over_weight, "--over-weight", *OVER_WEIGHT_RANGE,
+                    fix="use 1 for plain least squares, > 1 to penalise over-torque more")
+    if args.pi_max is not None:
+        check_range(args.pi_max, "--pi-max", 0.0, fix="give the PI budget in N·m², e.g. 1e-3")
+    lo = parse_rate(args.min, "--min", allow_zero=True) if args.min is not None else None
+    hi = parse_rate(args.max, "--max", allow_zero=True) if args.max is not None else None
+    if lo is not None and hi is not None and lo > hi:
+        raise UsageError(f"the minimum rate {lo:g} N·m/rad is above the maximum {hi:g} N·m/rad",
+                         "--min/--max", "swap the bounds")
+    return lo, hi
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command."""
     from ..trace import load_trace
-    from ._common import dump_json, format_metrics_table, parse_rate
+    from ._common import dump_json, format_metrics_table
 
     _check_flags(args)
+    lo, hi = _check_numbers(args)
     traces = [load_trace(p) for p in args.traces]
-    lo = parse_rate(args.min, "--min", allow_zero=True) if args.min is not None else None
-    hi = parse_rate(args.max, "--max", allow_zero=True) if args.max is not None else None
     if args.energy_optimal:
         from ..allocation import DEFAULT_PI_MAX_NM2
         from ..catalog import load_catalogs

@@ -41,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
         energy_optimal_spring_markdown,
         thesis_tables,
     )
+    from ._common import check_output_file, check_range
 
     paths = [Path(p) for p in args.traces]
     if not paths:
@@ -53,9 +54,10 @@ def run(args: argparse.Namespace) -> int:
     if args.pi_max is not None and args.strategy == "heuristic":
         raise UsageError("--pi-max applies to --strategy optimal or compare", "--pi-max",
                          "add --strategy optimal, or drop --pi-max")
-    if args.pi_max is not None and args.pi_max < 0:
-        raise UsageError(f"--pi-max must be >= 0, got {args.pi_max:g}", "--pi-max",
-                         "give the PI budget in N·m², e.g. 1e-3")
+    if args.pi_max is not None:
+        check_range(args.pi_max, "--pi-max", 0.0, fix="give the PI budget in N·m², e.g. 1e-3")
+    if args.output:
+        check_output_file(args.output, "tables.md")
     cat = load_catalogs(catalogs)
     heur = thesis_tables(paths, catalog=cat, brake_id=args.brake)
     if args.strategy == "heuristic":

@@ -190,6 +190,10 @@ class Course:
         return margin
 
 
+#: largest lateral offset of the ISO course's section 3, m (a 30 m section cannot hold more)
+MAX_ISO_OFFSET_M = 10.0
+
+
 def iso3888_1_course(vehicle_width_m: float, offset_m: float = 3.5) -> Course:
     """The ISO 3888-1 double lane change for a vehicle width.
 
@@ -199,7 +203,8 @@ def iso3888_1_course(vehicle_width_m: float, offset_m: float = 3.5) -> Course:
         Vehicle width w, m (1.694 m for the thesis Accord).
     offset_m : float
         Lateral offset of section 3 between the right-hand boundaries of lanes
-        1 and 3, m (3.5 m in the standard).
+        1 and 3, m (3.5 m in the standard; at most :data:`MAX_ISO_OFFSET_M` either
+        way, negative to the right).
 
     Returns
     -------
@@ -211,6 +216,13 @@ def iso3888_1_course(vehicle_width_m: float, offset_m: float = 3.5) -> Course:
     if not 0.5 <= w <= 3.0:
         raise ManoeuvreError(f"vehicle width must be between 0.5 and 3 m, got {w!r}",
                              "iso3888-1", "set width_m in the vehicle file")
+    try:
+        offset_m = float(offset_m)
+    except (TypeError, ValueError):
+        offset_m = float("nan")
+    if not abs(offset_m) <= MAX_ISO_OFFSET_M:
+        raise ManoeuvreError(f"offset_m must be within ±{MAX_ISO_OFFSET_M:g} m, got {offset_m:g}",
+                             "iso3888-1", "the standard's offset is 3.5 m")
     w1, w3, w5 = 1.1 * w + 0.25, 1.2 * w + 0.25, 1.3 * w + 0.25
     s1, s2, s3, s4, s5, s6 = ISO3888_SECTION_LENGTHS_M
     x = [float(v) for v in np.cumsum([0.0, s1, s2, s3, s4, s5, s6])]

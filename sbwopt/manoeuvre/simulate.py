@@ -18,7 +18,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from ..errors import ManoeuvreError, UsageError
 from ..trace import Trace
-from ..vehicle.bicycle import BicycleResponse, respond
+from ..vehicle.bicycle import MAX_STEER_ANGLE_RAD, BicycleResponse, check_speed, respond
 from ..vehicle.params import VehicleParams
 from .course import Course, highway_lane_change_course, iso3888_1_course
 from .driver import PreviewDriver
@@ -283,7 +283,14 @@ def drive(vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: 
     driver = draw.driver
     x_start = course.lanes[0].x_start_m - manoeuvre.lead_in_s * u - draw.start_offset_m
     x_end = course.lanes[-1].x_end_m + manoeuvre.lead_out_s * u
-    n = int(np.floor((x_end - x_start) / (u * dt))) + 1
+    steps = (x_end - x_start) / (u * dt)
+    if not steps + 401 <= len(draw.noise_white):   # before any array of n samples is made
+        longest = (x_end - x_start) / ((len(draw.noise_white) - 401) * dt)
+        raise ManoeuvreError(f"at {u * 3.6:.4g} km/h the run would take {steps * dt:.4g} s "
+                             f"({steps:.4g} samples), longer than the {len(draw.noise_white)} "
+                             "samples of the noise record", manoeuvre.name,
+                             f"drive at least {longest * 3.6:.2g} km/h")
+    n = int(np.floor(steps)) + 1
     t = np.arange(n) * dt
     x = x_start + u * t
     bias = np.array(course.outside_sides()) * np.array(course.slack_m(vehicle.width_m))
@@ -335,12 +342,15 @@ def simulate_manoeuvre(vehicle: VehicleParams, manoeuvre: str | Manoeuvre, speed
     -------
     ClosedLoopRun
     """
-    u = float(speed_m_s)
-    if not np.isfinite(u) or u <= 0.0:
-        raise UsageError(f"speed must be > 0, got {speed_m_s!r} m/s", "speed_m_s")
+    u = check_speed(speed_m_s)
     man = get_manoeuvre(manoeuvre, vehicle) if isinstance(manoeuvre, str) else manoeuvre
     draw = draw_run(man, seed)
     run = drive(vehicle, man, u, draw)
+    peak = float(np.max(np.abs(run.steer_angle_rad)))
+    if not peak <= MAX_STEER_ANGLE_RAD:
+        raise ManoeuvreError(f"the driver needed {np.rad2deg(peak):.4g} deg of handwheel angle "
+                             f"at {u * 3.6:.4g} km/h, beyond the 3 turns of a handwheel",
+                             man.name, "drive a speed and course a car can follow")
     response = respond(vehicle, run.time_s, run.steer_angle_rad, u)
     label = name or f"{man.name}_{u * 3.6:.0f}kph_seed{draw.seed}"
     trace = response.to_trace(name=label, source=label)

@@ -31,7 +31,8 @@ from .steering import TorqueBreakdown, handwheel_torque
 
 __all__ = ["BicycleStateSpace", "Modes", "SteadyState", "FirstOrderHold", "BicycleResponse",
            "state_space", "modes", "steady_state", "first_order_hold", "respond",
-           "simulate_open_loop", "G0"]
+           "simulate_open_loop", "check_speed", "G0", "SPEED_LIMITS_M_S",
+           "MODEL_SPEED_RANGE_M_S", "MAX_STEER_ANGLE_RAD", "MAX_RUN_SAMPLES"]
 
 #: standard gravity, m/s² (used to express a_y in g)
 G0 = 9.80665
@@ -39,11 +40,33 @@ G0 = 9.80665
 _UNIFORM_RTOL = 1e-4
 
 
-def _check_speed(speed_m_s: float) -> float:
-    u = float(speed_m_s)
+#: forward speeds the model refuses outside, m/s: below 1 km/h its tyre forces (∝ 1/U)
+#: describe standstill, where a rolling model does not apply; above 500 km/h no road
+#: vehicle is steered
+SPEED_LIMITS_M_S = (1.0 / 3.6, 500.0 / 3.6)
+#: speeds the linear model is meant for, m/s (linear tyres at constant speed; the thesis
+#: drove 48–97 km/h): outside, a trace is an extrapolation
+MODEL_SPEED_RANGE_M_S = (10.0 / 3.6, 200.0 / 3.6)
+#: largest handwheel angle, rad (3 turns each way: beyond the lock of any road car)
+MAX_STEER_ANGLE_RAD = 6.0 * np.pi
+#: most samples of one run (80 MB per channel)
+MAX_RUN_SAMPLES = 10_000_000
+
+
+def check_speed(speed_m_s: float) -> float:
+    """The speed as a float, m/s, refused outside :data:`SPEED_LIMITS_M_S` (UsageError)."""
+    try:
+        u = float(speed_m_s)
+    except (TypeError, ValueError):
+        u = float("nan")
     if not np.isfinite(u) or u <= 0.0:
-        raise UsageError(f"speed must be a finite number > 0 m/s, got {speed_m_s!r}",
+        raise UsageError(f"speed must be a finite number > 0 m/s, got {u:g}",
                          "speed_m_s", "the bicycle model needs a forward speed")
+    lo, hi = SPEED_LIMITS_M_S
+    if not lo <= u <= hi:
+        raise UsageError(f"speed must be between {lo * 3.6:g} and {hi * 3.6:g} km/h "
+                         f"({lo:.4g}–{hi:.4g} m/s), got {u:g} m/s", "speed_m_s",
+                         "give a road speed")
     return u
 
 
@@ -101,7 +124,7 @@ def state_space(vehicle: VehicleParams, speed_m_s: float) -> BicycleStateSpace:
     -------
     BicycleStateSpace
     """
-    u = _check_speed(speed_m_s)
+    u = check_speed(speed_m_s)
     m, j = vehicle.mass_kg, vehicle.yaw_inertia_kg_m2
     a_, b_ = vehicle.cg_to_front_axle_m, vehicle.cg_to_rear_axle_m
     cf, cr = vehicle.cornering_stiffness_front_n_per_rad, vehicle.cornering_stiffness_rear_n_per_rad
@@ -225,7 +248,7 @@ def steady_state(vehicle: VehicleParams, speed_m_s: float) -> SteadyState:
     VehicleError
         Above the critical speed of an oversteering vehicle (no steady state).
     """
-    u = _check_speed(speed_m_s)
+    u = check_speed(speed_m_s)
     wheelbase, m = vehicle.wheelbase_m, vehicle.mass_kg
     k = vehicle.understeer_gradient_rad_per_m_s2
     denom = wheelbase + k * u**2
@@ -353,8 +376,16 @@ def _check_input(time_s, steer_angle_rad) -> tuple[np.ndarray, np.ndarray, float
     if len(t) < 3:
         raise UsageError(f"an open-loop run needs at least 3 samples, got {len(t)}",
                          "simulate_open_loop", "give a longer input")
+    if len(t) > MAX_RUN_SAMPLES:
+        raise UsageError(f"an open-loop run takes at most {MAX_RUN_SAMPLES} samples, got "
+                         f"{len(t)}", "simulate_open_loop", "give a shorter input")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(theta))):
         raise UsageError("time_s and steer_angle_rad must be finite", "simulate_open_loop")
+    peak = float(np.max(np.abs(theta)))
+    if peak > MAX_STEER_ANGLE_RAD:
+        raise UsageError(f"steer_angle_rad reaches {peak:.4g} rad ({np.rad2deg(peak):.4g} deg), "
+                         f"beyond the {MAX_STEER_ANGLE_RAD:.4g} rad (3 turns) of a handwheel",
+                         "simulate_open_loop", "check the angle's unit (rad or deg)")
     d = np.diff(t)
     dt = (t[-1] - t[0]) / (len(t) - 1)
     if np.any(d <= 0.0) or np.any(np.abs(d - dt) > _UNIFORM_RTOL * dt):
@@ -388,7 +419,7 @@ def respond(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float) -
     -------
     BicycleResponse
     """
-    u = _check_speed(speed_m_s)
+    u = check_speed(speed_m_s)
     t, theta, dt = _check_input(time_s, steer_angle_rad)
     ss = state_space(vehicle, u)
     hold = first_order_hold(vehicle, u, dt)
