@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from . import __version__
@@ -21,11 +22,28 @@ __all__ = ["main", "build_parser"]
 COMMANDS = ("simulate", "problems", "allocate", "spring", "catalog", "pareto", "thesis_tables")
 
 
+#: longest excerpt of a user's value quoted back in a usage error
+_EXCERPT_CHARS = 60
+
+
+def _shorten_quoted(message: str) -> str:
+    """``message`` with every quoted value longer than the excerpt limit cut short."""
+
+    def cut(m: re.Match) -> str:
+        q, body = m.group(1), m.group(2)
+        if len(body) <= _EXCERPT_CHARS:
+            return m.group(0)
+        return f"{q}{body[:_EXCERPT_CHARS]}...{q} ({len(body)} characters)"
+
+    return re.sub(r"(['\"])(.*?)\1", cut, message.replace("\n", " "))
+
+
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors follow the sbwopt error format."""
 
     def error(self, message: str) -> None:  # noqa: D401 - argparse API
-        self.exit(2, f"error: {self.prog}: {message} (see '{self.prog} --help')\n")
+        self.exit(2, f"error: {self.prog}: {_shorten_quoted(message)} "
+                     f"(see '{self.prog} --help')\n")
 
 
 def build_parser() -> argparse.ArgumentParser:

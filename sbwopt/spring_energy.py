@@ -290,18 +290,18 @@ def _prepare(traces: Sequence[Trace], weights: Sequence[float] | None, brake: MR
     except (TypeError, ValueError):
         pi = float("nan")
     if not np.isfinite(pi) or pi < 0:
-        raise UsageError(f"the PI budget must be a number >= 0, got {pi_max_nm2!r}", "--pi-max",
-                         "give e.g. --pi-max 1e-3 (N·m²)")
+        raise UsageError(f"the PI budget must be a number >= 0, got {pi_max_nm2!r:.60}",
+                         "pi_max_nm2", "give e.g. 1e-3 (N·m²)")
     w = _check_weights(len(traces), weights)
     lo, hi = _check_bounds(min_rate_nm_per_rad, max_rate_nm_per_rad)
     if min_rate_nm_per_rad is None:
         lo = 0.0
     if lo < 0:
         raise UsageError(f"the minimum rate {lo:g} N·m/rad is negative; a spring rate is >= 0",
-                         "--min", "give a minimum >= 0 or leave it out")
+                         "min_rate_nm_per_rad", "give a minimum >= 0 or leave it out")
     if hi < lo:
         raise UsageError(f"the maximum rate {hi:g} N·m/rad is below the minimum {lo:g} N·m/rad",
-                         "--max", "give a maximum >= 0")
+                         "max_rate_nm_per_rad", "give a maximum >= the minimum")
     keep = [i for i in range(len(traces)) if w[i] > 0]
     traces = [traces[i] for i in keep]
     w = w[keep] / w[keep].max()  # by the largest first: the sum cannot overflow
@@ -563,7 +563,8 @@ def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
         rng = f"[{lo:g}, {hi:g}]" if np.isfinite(hi) else f">= {lo:g}"
         raise SolverError(f"no spring rate {rng} N·m/rad lets the parts meet the PI budget "
                           f"{pi:g} N·m² on every trace", "energy-optimal spring",
-                          "raise --pi-max, widen --min/--max, or choose stronger parts",
+                          "raise the PI budget pi_max_nm2, widen the rate bounds, or choose "
+                          "stronger parts",
                           status=str(prob.status))
     if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or kt.value is None:
         raise SolverError(f"the energy-optimal spring program ended with status "
@@ -707,7 +708,8 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
     if not np.isfinite(best.energy_j):
         raise SolverError(f"no spring rate evaluated lets the parts meet the PI budget {pi:g} "
                           "N·m² on every trace, though the convex program found one",
-                          "energy-optimal spring", "raise --pi-max or choose stronger parts",
+                          "energy-optimal spring",
+                          "raise the PI budget pi_max_nm2 or choose stronger parts",
                           status="infeasible")
     bound = "min" if k == lo else ("max" if np.isfinite(hi) and k == hi else None)
     return EnergySpring(

@@ -164,4 +164,4 @@ def test_energy_optimal_flag_errors(capsys, hand_csv, argv, flag, fix):
 def test_unreachable_budget_exits_2(capsys, thesis_cut):
     code, _, err = run(capsys, "spring", thesis_cut, "--energy-optimal", "--catalog", CAT,
                        "--brake", LORD, "--pi-max", "0")
-    assert code == 2 and "PI budget" in err and "raise --pi-max" in err
+    assert code == 2 and "PI budget" in err and "raise the PI budget" in err

@@ -254,3 +254,12 @@ def test_iso_course_refuses_absurd_offsets(offset_m):
 
     with pytest.raises(ManoeuvreError, match="offset_m"):
         iso3888_1_course(1.694, offset_m)
+
+
+def test_a_huge_flag_value_is_quoted_only_as_an_excerpt(guarded_cli, tmp_path):
+    seed = "5" * 5000 + "x"
+    res = guarded_cli(["simulate", "--manoeuvre", "iso3888-1", "--speed-kph", "48", "--seed",
+                       seed, "-o", tmp_path / "t.csv"])
+    line = res.assert_one_line_error("--seed", "(5001 characters)")
+    assert len(line) < 300
+    assert not (tmp_path / "t.csv").exists()

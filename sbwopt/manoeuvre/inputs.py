@@ -204,7 +204,7 @@ def read_steer_input(path: str | Path) -> SteerInput:
         With the file, line and column named.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise InputFileError("steering input file not found", str(path), "check the path")
     arrays = read_channels(path, required=("time", "steer_angle"), optional=(), min_rows=3)
     return SteerInput(time_s=arrays["time_s"], steer_angle_rad=arrays["steer_angle_rad"],
