@@ -109,14 +109,15 @@ def test_changed_study_starts_over(hand_study, tmp_path):
 
 
 def test_journal_ignores_a_cut_line(tmp_path):
-    j = Journal(tmp_path / "j.jsonl", "abc")
-    j.append("g1", [{"design_index": 0}])
+    with Journal(tmp_path / "j.jsonl", "abc") as j:
+        j.append("g1", [{"design_index": 0}])
     with open(tmp_path / "j.jsonl", "ab") as fh:
         fh.write(b'{"group": "g2", "rows": [{"desi')
-    j2 = Journal(tmp_path / "j.jsonl", "abc")
-    assert j2.done("g1") and not j2.done("g2")
-    j2.append("g2", [])
-    assert Journal(tmp_path / "j.jsonl", "abc").done("g2")
+    with Journal(tmp_path / "j.jsonl", "abc") as j2:
+        assert j2.done("g1") and not j2.done("g2")
+        j2.append("g2", [])
+    with Journal(tmp_path / "j.jsonl", "abc") as j3:
+        assert j3.done("g2")
 
 
 def test_local_processes_and_dask_equal_inline(hand_study, tmp_path):

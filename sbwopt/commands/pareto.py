@@ -1,4 +1,5 @@
-"""``sbwopt pareto STUDY.yaml [--out DIR]``: the catalogue search of a study."""
+"""``sbwopt pareto STUDY.yaml [--out DIR] [--workers N] [--scheduler tcp://HOST:PORT]``:
+the catalogue search of a study."""
 
 from __future__ import annotations
 
@@ -37,6 +38,10 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.scheduler:
         raise UsageError("--workers and --scheduler both given", "command line",
                          "give one: local processes or a Dask scheduler")
+    if args.scheduler is not None:
+        from ..search.executors import check_scheduler_address
+
+        check_scheduler_address(args.scheduler, "--scheduler")
     study = load_study(args.study)
     res = run_study(study, out_dir=args.out, workers=args.workers, scheduler=args.scheduler,
                     progress_stream=sys.stderr, design_id=args.design,

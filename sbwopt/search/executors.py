@@ -5,22 +5,91 @@ Every executor takes the same tasks and yields ``(group_key, rows)`` as groups
 finish; the rows do not depend on where they were computed, so a search gives
 identical files on any executor.  The problems are sent to each worker once
 (process initializer; Dask ``scatter``), not with every task.
+
+A group whose evaluation raises does not stop the others: every other group
+is still evaluated and yielded (so the journal keeps it), and the failure is
+raised once they are done.  Local worker processes end when the search
+process dies, even by SIGKILL (``PR_SET_PDEATHSIG`` on Linux, and a watchdog
+thread that polls the parent's id everywhere).
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
-from collections.abc import Iterable, Iterator, Sequence
+import re
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import UsageError
+from ..errors import SbwoptError, UsageError
 from ..trace import Trace
 from .evaluate import AllocationSpec, evaluate_group
 
-__all__ = ["GroupTask", "make_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor"]
+__all__ = ["GroupTask", "make_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor",
+           "check_scheduler_address", "NO_WORKER_WAIT_S"]
+
+_SCHEDULER = re.compile(r"^(tcp|tls)://[^\s/:]+:(\d{1,5})$")
+#: seconds a Dask run waits with no worker in the cluster before it gives up
+NO_WORKER_WAIT_S = 30.0
+#: seconds between checks of the cluster while waiting for results
+_DASK_POLL_S = 0.2
+#: seconds between a worker's checks that the search process still lives
+_WATCH_S = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
+    """``address`` if it is a Dask scheduler address ``tcp://host:port`` (or ``tls://``).
+
+    Raises
+    ------
+    UsageError
+        Otherwise, quoting at most 60 characters of it.
+    """
+    text = str(address)
+    match = _SCHEDULER.match(text)
+    if match is None or not 1 <= int(match.group(2)) <= 65535:
+        raise UsageError(f"must be a scheduler address tcp://host:port, got {text[:60]!r}",
+                         where, "write it like tcp://10.0.0.5:8786")
+    return text
+
+
+def _group_failure(key: str, exc: BaseException) -> SbwoptError:
+    """The error a failed group ends the run with (the finished groups are kept)."""
+    if isinstance(exc, SbwoptError):
+        return exc
+    text = " ".join(str(exc).split())[:60]
+    return UsageError(f"evaluating the designs of {key!r} failed ({type(exc).__name__}: "
+                      f"{text})", "design space",
+                      "the other groups are kept; run the study again to retry this one")
+
+
+def _collect(results: Iterable[tuple[GroupTask, Callable[[], Any]]]
+             ) -> Iterator[tuple[str, list[dict[str, Any]]]]:
+    """Yield each result; remember the first failure and raise it at the end."""
+    failure: SbwoptError | None = None
+    cause: BaseException | None = None
+    for task, get in results:
+        try:
+            out = get()
+        except SbwoptError as exc:
+            failure, cause = failure or exc, cause or exc
+            continue
+        except Exception as exc:
+            if failure is None:
+                failure, cause = _group_failure(task.key, exc), exc
+            continue
+        yield out
+    if failure is not None:
+        raise failure from (cause if cause is not failure else None)
 
 
 @dataclass(frozen=True)
@@ -51,8 +120,7 @@ class InlineExecutor:
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
         """Yield ``(key, rows)`` per task."""
-        for task in tasks:
-            yield _rows(task, *self._args)
+        yield from _collect((task, lambda t=task: _rows(t, *self._args)) for task in tasks)
 
     def close(self) -> None:
         """Nothing to release."""
@@ -61,8 +129,30 @@ class InlineExecutor:
 _STATE: tuple | None = None
 
 
-def _init_worker(traces, weights, spec) -> None:
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        if os.getppid() != parent_pid:
+            os._exit(1)
+        time.sleep(_WATCH_S)
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """End this worker when the search process ``parent_pid`` ends, however it ends."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass   # the watchdog below still ends the worker
+    if os.getppid() != parent_pid:   # the parent died before the signal was armed
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
+                     name="sbwopt-parent-watch").start()
+
+
+def _init_worker(parent_pid, traces, weights, spec) -> None:
     global _STATE
+    _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     _STATE = (traces, weights, spec)
 
@@ -83,29 +173,47 @@ class LocalExecutor:
         ctx = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                          initializer=_init_worker,
-                                         initargs=(list(traces), list(weights), spec))
+                                         initargs=(os.getpid(), list(traces), list(weights),
+                                                   spec))
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
         """Yield ``(key, rows)`` as tasks finish, keeping a bounded number in flight."""
-        pending: set = set()
+        yield from _collect(self._finished(tasks))
+
+    def _finished(self, tasks: Iterable[GroupTask]):
+        pending: dict = {}
         it = iter(tasks)
         limit = 4 * self.workers
         exhausted = False
         while True:
             while not exhausted and len(pending) < limit:
                 try:
-                    pending.add(self._pool.submit(_work, next(it)))
+                    task = next(it)
                 except StopIteration:
                     exhausted = True
+                    break
+                try:
+                    pending[self._pool.submit(_work, task)] = task
+                except BrokenProcessPool:
+                    raise _pool_broken() from None
             if not pending:
                 return
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                yield fut.result()
+                task = pending.pop(fut)
+                if isinstance(fut.exception(), BrokenProcessPool):
+                    raise _pool_broken() from None
+                yield task, fut.result
 
     def close(self) -> None:
         """Shut the worker processes down."""
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _pool_broken() -> UsageError:
+    return UsageError("a worker process died during the search (killed, or out of memory)",
+                      "workers", "finished groups are kept; run the study again to resume, "
+                      "with fewer workers if memory ran out")
 
 
 def _dask_work(task: GroupTask, state):
@@ -127,28 +235,136 @@ class DaskExecutor:
                              "--scheduler", "pip install 'sbwopt[dask]'") from None
         if isinstance(scheduler, Client):
             self._client, self._own = scheduler, False
+            self._address = str(getattr(getattr(scheduler, "scheduler", None), "address",
+                                        "the client's scheduler"))
         else:
+            self._address = check_scheduler_address(scheduler)
+            self._quiet()
             try:
-                self._client, self._own = Client(scheduler, timeout="10s"), True
-            except OSError as exc:
-                raise UsageError(f"cannot reach the Dask scheduler at {scheduler} ({exc})",
-                                 "--scheduler", "start the scheduler or check the address") \
-                    from None
-        self.workers = sum(self._client.nthreads().values()) or 1
-        self._state = self._client.scatter((list(traces), list(weights), spec), broadcast=True)
+                self._client, self._own = Client(self._address, timeout="10s"), True
+            except (OSError, TimeoutError) as exc:
+                self.close()
+                raise UsageError(f"cannot reach the Dask scheduler at {self._address} "
+                                 f"({type(exc).__name__})", "scheduler",
+                                 "start the scheduler or check the address") from None
+        try:
+            if not self._client.nthreads():
+                try:
+                    self._client.wait_for_workers(1, timeout=NO_WORKER_WAIT_S)
+                except TimeoutError:
+                    self.close()
+                    raise self._no_worker() from None
+            self.workers = sum(self._client.nthreads().values()) or 1
+            self._state = self._client.scatter((list(traces), list(weights), spec),
+                                               broadcast=True)
+        except UsageError:
+            raise
+        except Exception as exc:
+            self.close()
+            raise self._lost(exc) from None
+
+    def _no_worker(self) -> UsageError:
+        return UsageError(f"the Dask cluster at {self._address} has had no worker for "
+                          f"{NO_WORKER_WAIT_S:g} s", "scheduler", "finished groups are kept; "
+                          "start workers and run the study again to resume")
+
+    def _lost(self, exc: BaseException | None) -> UsageError:
+        if exc is None:
+            why = "a task was cancelled: its worker, its data or the scheduler was lost"
+        else:
+            text = " ".join(str(exc).split())[:60]
+            why = type(exc).__name__ + (f": {text}" if text else "")
+        return UsageError(f"the Dask cluster at {self._address} failed during the search "
+                          f"({why})", "scheduler", "finished groups are kept; restart the "
+                          "cluster and run the study again to resume")
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
-        """Yield ``(key, rows)`` as tasks finish on the cluster."""
-        from distributed import as_completed
+        """Yield ``(key, rows)`` as tasks finish on the cluster.
 
-        futures = [self._client.submit(_dask_work, t, self._state, pure=False) for t in tasks]
-        for fut in as_completed(futures):
-            yield fut.result()
+        Raises
+        ------
+        UsageError
+            If the scheduler is lost, or no worker is left for
+            :data:`NO_WORKER_WAIT_S` seconds; the groups finished until then
+            have been yielded.
+        """
+        yield from _collect(self._finished(tasks))
+
+    def _finished(self, tasks: Iterable[GroupTask]):
+        try:
+            pending = {self._client.submit(_dask_work, t, self._state, pure=False): t
+                       for t in tasks}
+        except Exception as exc:
+            raise self._lost(exc) from None
+        idle_since: float | None = None
+        last_check = 0.0
+        while pending:
+            done = [f for f in pending if f.done()]
+            for fut in done:
+                task = pending.pop(fut)
+                if fut.status == "error":
+                    exc = fut.exception()
+                    if _is_cluster_failure(exc):
+                        raise self._lost(exc) from None
+                    yield task, (lambda e=exc: _raise(e))
+                elif fut.status == "finished":
+                    yield task, fut.result
+                else:   # cancelled: its worker, its input data or the scheduler was lost
+                    raise self._lost(None) from None
+            if done or not pending:
+                continue
+            now = time.monotonic()
+            if now - last_check >= 1.0:
+                last_check = now
+                try:
+                    if self._client.status not in ("running", "connecting", "newly-created"):
+                        raise ConnectionError(f"client {self._client.status}")
+                    n_workers = len(self._client.nthreads())
+                except Exception as exc:
+                    raise self._lost(exc) from None
+                if n_workers:
+                    idle_since = None
+                elif idle_since is None:
+                    idle_since = now
+                elif now - idle_since >= NO_WORKER_WAIT_S:
+                    raise self._no_worker()
+            time.sleep(_DASK_POLL_S)
+
+    def _quiet(self) -> None:
+        """Silence the ``distributed`` loggers: a failure is reported once, by the search."""
+        import logging
+
+        logger = logging.getLogger("distributed")
+        self._log_level = logger.level
+        logger.setLevel(logging.CRITICAL)
 
     def close(self) -> None:
         """Close the client if this executor opened it."""
-        if self._own:
-            self._client.close()
+        import logging
+
+        if getattr(self, "_own", False):
+            try:
+                self._client.close(timeout=5)
+            except Exception:
+                pass   # the cluster is already gone
+        if hasattr(self, "_log_level"):
+            logging.getLogger("distributed").setLevel(self._log_level)
+            del self._log_level
+
+
+def _raise(exc: BaseException):
+    raise exc
+
+
+def _is_cluster_failure(exc: BaseException | None) -> bool:
+    """Whether a task's error comes from the cluster (a lost worker), not from the task."""
+    if exc is None:
+        return False
+    try:
+        from distributed.scheduler import KilledWorker
+    except ImportError:
+        return False
+    return isinstance(exc, KilledWorker | OSError | TimeoutError)
 
 
 def make_executor(traces, weights, spec, workers: int | None = None, scheduler: Any = None):

@@ -20,7 +20,10 @@ time series, so memory grows with the number of designs, not with samples.
 
 from __future__ import annotations
 
+import errno
+import fnmatch
 import json
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,19 +34,24 @@ import pandas as pd
 
 from .. import __version__
 from .._io import atomic_write_text
-from ..metrics import METRIC_NAMES
+from ..errors import InputFileError, UsageError
+from ..metrics import METRIC_NAMES, trapezoid
 from .evaluate import AllocationSpec
 from .executors import GroupTask, make_executor
-from .journal import Journal, fingerprint
+from .journal import Journal, fingerprint, lock_output
 from .progress import Progress
 
 __all__ = ["SearchResult", "run_study", "DESIGN_COLUMNS", "place_thesis_designs",
-           "epsilon_to_front", "round_significant", "COMPARE_DIGITS"]
+           "epsilon_to_front", "round_significant", "COMPARE_DIGITS", "objective_floors",
+           "comparable", "FLOOR_RESOLUTION", "check_output_folder", "SOLVER_FAILED"]
 
 #: column order of designs.csv (DESIGN.md s9), metrics in METRIC_NAMES order after these
 DESIGN_COLUMNS = ("design_id", "spring_id", "brake_id", "motor_id", "spring_rate_nm_per_rad",
                   "feasible", "pareto")
 _TAIL = ("rated", "pi_budget_met", "status", "violations", "design_index")
+#: the status (``solver_failed`` or ``solver_failed:<solver's word>``) of a design whose
+#: solve failed on some problem: never feasible
+SOLVER_FAILED = "solver_failed"
 
 
 @dataclass(frozen=True)
@@ -68,10 +76,39 @@ def _spec(study) -> AllocationSpec:
     return AllocationSpec("optimal", a.pi_max_nm2, a.method or "auto")
 
 
+#: packages whose version can change the numbers of an evaluation
+_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "cvxpy", "clarabel")
+
+
+def _code_identity() -> list[str]:
+    """sbwopt's version and sources, and the versions of the numeric packages it uses."""
+    from importlib import metadata
+
+    src = Path(__file__).resolve().parents[1]
+    digest = fingerprint(f.read_bytes() for f in sorted(src.rglob("*.py")))
+    out = [__version__, digest]
+    for name in _NUMERIC_PACKAGES:
+        try:
+            out.append(f"{name}=={metadata.version(name)}")
+        except metadata.PackageNotFoundError:
+            out.append(f"{name} absent")
+    return out
+
+
 def _fingerprint(study) -> str:
-    parts: list[bytes | str] = [__version__, Path(study.path).read_bytes()]
-    for p in (*study.problem_paths, *study.catalog_paths):
-        parts += [str(p), Path(p).read_bytes()]
+    """What the journal is bound to: every input that changes the numbers.
+
+    The study file, every problem trace and catalogue (path and content), the
+    validated settings, and the code (:func:`_code_identity`).
+    """
+    try:
+        parts: list[bytes | str] = [*_code_identity(), Path(study.path).read_bytes()]
+        for p in (*study.problem_paths, *study.catalog_paths):
+            parts += [str(p), Path(p).read_bytes()]
+    except OSError as exc:
+        raise InputFileError(f"cannot read an input again ({exc.strerror or exc})",
+                             str(getattr(exc, "filename", None) or study.path),
+                             "check that the study's files are still there") from None
     parts.append(json.dumps(study.config.model_dump(mode="json"), sort_keys=True))
     return fingerprint(parts)
 
@@ -93,13 +130,18 @@ def epsilon_to_front(point: np.ndarray, front: np.ndarray, scale: np.ndarray) ->
     return float(np.min(np.max((front - point) / scale, axis=1)))
 
 
-def place_thesis_designs(df: pd.DataFrame, objectives) -> list[dict[str, Any]]:
-    """Where the thesis's seven designs stand against the front, for those in the table."""
+def place_thesis_designs(df: pd.DataFrame, objectives, floors=None) -> list[dict[str, Any]]:
+    """Where the thesis's seven designs stand against the front, for those in the table.
+
+    ``floors`` (one per objective, default 0) are the resolutions of
+    :func:`comparable`: differences below them decide no dominance.
+    """
     from ..report.thesis_tables import THESIS_CONFIGURATIONS
 
     obj = list(objectives)
+    floors = np.zeros(len(obj)) if floors is None else np.asarray(floors, float)
     front = df[df["pareto"]]
-    fv = round_significant(front[obj].to_numpy(float), COMPARE_DIGITS)
+    fv = comparable(front[obj].to_numpy(float), floors)
     span = fv.max(axis=0) - fv.min(axis=0) if len(fv) else np.ones(len(obj))
     scale = np.where(span > 0, span, 1.0)
     by_id = {d: i for i, d in enumerate(df["design_id"])}
@@ -111,7 +153,7 @@ def place_thesis_designs(df: pd.DataFrame, objectives) -> list[dict[str, Any]]:
                                  "in_space": did in by_id}
         if did in by_id:
             row = df.iloc[by_id[did]]
-            point = round_significant(row[obj].to_numpy(float), COMPARE_DIGITS)
+            point = comparable(row[obj].to_numpy(float)[None, :], floors)[0]
             dominated = np.all(fv <= point, axis=1) & np.any(fv < point, axis=1)
             dom_ids = front["design_id"].to_numpy()[dominated]
             # closest dominating designs first (normalised distance)
@@ -158,6 +200,8 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
         A loaded study (:func:`sbwopt.study.load_study`).
     out_dir : path, optional
         Output folder (default: the study's ``output``, else ``out/<name>`` beside it).
+        It may not overlap the study's inputs (:func:`check_output_folder`), and
+        one search at a time may use it (an advisory lock; a second search is refused).
     workers : int, optional
         Local worker processes (default: the study's executor, else 2 or the
         cores there are); 1 evaluates in this process.
@@ -171,14 +215,31 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
         the ideal point in normalised objectives).
     report : bool
         Write the HTML report and its figures.
+
+    Raises
+    ------
+    InputFileError
+        For an output folder that overlaps the inputs, is a file or cannot be
+        written (no permission, full disk); outputs of an earlier run are left
+        as they were.
+    UsageError
+        If another search holds the output folder, or the executor fails.
     """
-    from ..errors import UsageError
+    t_start = time.perf_counter()
+    out = _prepare_output(study, out_dir)
+    lock = lock_output(out)
+    try:
+        return _run_locked(study, out, workers, scheduler, progress_stream, design_id, report,
+                           t_start)
+    finally:
+        lock.release()
+
+
+def _run_locked(study, out: Path, workers, scheduler, progress_stream, design_id, report,
+                t_start: float) -> SearchResult:
     from .pareto import non_dominated
     from .space import DesignSpace
 
-    t_start = time.perf_counter()
-    out = Path(out_dir) if out_dir is not None else Path(study.output_dir)
-    out.mkdir(parents=True, exist_ok=True)
     spec = _spec(study)
     ex_cfg = study.config.executor
     if scheduler is None and workers is None and ex_cfg is not None:
@@ -188,6 +249,8 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
             workers = ex_cfg.workers
     space = DesignSpace.from_study(study)
     key = _fingerprint(study)
+    objectives = list(study.objectives)
+    floors = objective_floors(study, objectives)
     t_eval = time.perf_counter()
     search_info: dict[str, Any] = {"method": study.config.search.method}
     if study.config.search.method == "optuna":
@@ -204,7 +267,7 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
         if len(space) <= EXACT_FRONT_LIMIT:
             exact, *_ = _exhaustive(study, space, spec, out / "exhaustive.jsonl", key, workers,
                                     scheduler, progress_stream)
-            search_info["exact_front"] = _hypervolume_share(study, rows, exact)
+            search_info["exact_front"] = _hypervolume_share(study, rows, exact, floors)
     else:
         rows, n_pending, resumed, kind, n_workers = _exhaustive(
             study, space, spec, out / "evaluations.jsonl", key, workers, scheduler,
@@ -216,13 +279,12 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
         raise UsageError("the design space produced no evaluation", study.where("design_space"),
                          "check the design space")
     df = df.sort_values("design_index", kind="stable").reset_index(drop=True)
-    objectives = list(study.objectives)
-    rated = df["rated"].astype(bool).to_numpy()
-    df["feasible"] = rated & study.satisfies_constraints(df)
-    values = round_significant(df[objectives].to_numpy(float), COMPARE_DIGITS)
-    df["pareto"] = non_dominated(values, df["feasible"].to_numpy())
     for col in ("spring_id", "brake_id", "motor_id", "violations", "status"):
         df[col] = df[col].fillna("").astype(str)
+    rated = df["rated"].astype(bool).to_numpy()
+    df["feasible"] = _feasible(df, study, objectives)
+    values = comparable(df[objectives].to_numpy(float), floors)
+    df["pareto"] = non_dominated(values, df["feasible"].to_numpy())
     cols = [*DESIGN_COLUMNS, *METRIC_NAMES, *_TAIL]
     df = df[cols]
     front = df[df["pareto"]]
@@ -251,26 +313,124 @@ def run_study(study, out_dir: str | Path | None = None, workers: int | None = No
                    "resumed": int(resumed), "rated": int(rated.sum()),
                    "feasible": int(df["feasible"].sum()), "pareto": int(len(front))},
         "executor": {"kind": kind, "workers": n_workers},
+        "comparison_floors": {k: float(f) for k, f in zip(objectives, floors, strict=True)},
         "front": [str(x) for x in front["design_id"]],
-        "thesis_designs": place_thesis_designs(df, objectives),
+        "thesis_designs": place_thesis_designs(df, objectives, floors),
         "solver_statuses": dict(sorted(statuses.items())),
         "chosen_design": chosen_id,
     }
     files = {"designs": out / "designs.csv", "pareto": out / "pareto.csv",
              "summary": out / "summary.json"}
-    atomic_write_text(files["designs"], _csv(df))
-    atomic_write_text(files["pareto"], _csv(front))
-    if report and chosen_id is not None:
-        from ..report.study_report import build_report
+    try:
+        atomic_write_text(files["designs"], _csv(df))
+        atomic_write_text(files["pareto"], _csv(front))
+        if report and chosen_id is not None:
+            from ..report.study_report import build_report
 
-        chosen = _allocate_chosen(study, spec, space, chosen_id)
+            chosen = _allocate_chosen(study, spec, space, chosen_id)
+            summary["timings_s"] = {"evaluation": t_eval,
+                                    "total": time.perf_counter() - t_start}
+            rep = build_report(out, df, summary, chosen, objectives)
+            files.update({k: Path(v) for k, v in vars(rep).items() if isinstance(v, str | Path)})
         summary["timings_s"] = {"evaluation": t_eval, "total": time.perf_counter() - t_start}
-        rep = build_report(out, df, summary, chosen, objectives)
-        files.update({k: Path(v) for k, v in vars(rep).items() if isinstance(v, str | Path)})
-    summary["timings_s"] = {"evaluation": t_eval, "total": time.perf_counter() - t_start}
-    atomic_write_text(files["summary"], json.dumps(summary, indent=2, default=_json_default)
-                      + "\n")
+        atomic_write_text(files["summary"],
+                          json.dumps(summary, indent=2, default=_json_default) + "\n")
+    except OSError as exc:
+        raise _output_error(out, exc) from None
     return SearchResult(out_dir=out, designs=df, summary=summary, files=files)
+
+
+def _feasible(df: pd.DataFrame, study, objectives) -> np.ndarray:
+    """Rated, within every constraint, no failed solve, every objective finite."""
+    ok = df["rated"].astype(bool).to_numpy() & study.satisfies_constraints(df)
+    failed = df["status"].str.split(";").map(
+        lambda parts: any(x.split(":", 1)[0] == SOLVER_FAILED for x in parts))
+    ok &= ~failed.to_numpy(bool)
+    ok &= np.isfinite(df[list(objectives)].to_numpy(float)).all(axis=1)
+    return ok
+
+
+def _output_error(out: Path, exc: OSError) -> InputFileError:
+    reason = exc.strerror or type(exc).__name__
+    if exc.errno == errno.ENOSPC:
+        fix = "free disk space and run again; finished evaluations are kept"
+    else:
+        fix = "make the output folder writable or choose another one"
+    return InputFileError(f"cannot write the results ({reason})", str(out), fix)
+
+
+#: result files a search writes into its output folder (the report's figures included)
+OUTPUT_FILES = ("designs.csv", "pareto.csv", "summary.json", "evaluations.jsonl",
+                "exhaustive.jsonl", "optuna.db", "report.html", "pareto_pairs.png",
+                "energy_bars.png", "torque_time.png", "torque_rate.png")
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_output_folder(study, out: str | Path, where: str) -> None:
+    """Refuse an output folder that overlaps the study's inputs.
+
+    The folder (symlinks resolved) may not be, or contain, the folder of a
+    problem trace, a catalogue or the study file; it may not lie inside the
+    folder of a problem trace; and no result file written into it may match
+    a ``problems`` or ``catalogs`` pattern of the study.  Otherwise a later
+    run would read results as inputs, or a search would write over them.
+
+    Raises
+    ------
+    InputFileError
+        Naming ``where`` (the ``output`` key or the folder given).
+    """
+    o = Path(os.path.realpath(out))
+    inputs = ([("problem trace", Path(p)) for p in study.problem_paths]
+              + [("catalogue", Path(p)) for p in study.catalog_paths]
+              + [("study file", Path(study.path))])
+    reason = None
+    for kind, file in inputs:
+        folder = Path(os.path.realpath(file)).parent
+        if _inside(folder, o):
+            verb = "holds" if folder == o else "contains"
+            reason = f"{verb} the {kind} {Path(file).name[:60]}"
+        elif kind == "problem trace" and _inside(o, folder):
+            reason = f"is inside the folder of the problem trace {Path(file).name[:60]}"
+        if reason:
+            break
+    if reason is None:
+        base = Path(os.path.realpath(study.directory))
+        texts = [("problems", e.path) for e in study.config.problems] + \
+                [("catalogs", t) for t in study.config.catalogs]
+        for key, text in texts:
+            pattern = os.path.normpath(base / text)
+            hit = next((n for n in OUTPUT_FILES
+                        if fnmatch.fnmatchcase(str(o / n), pattern)), None)
+            if hit is not None:
+                reason = f"would receive {hit}, which the {key} pattern {str(text)[:60]!r} matches"
+                break
+    if reason is not None:
+        raise InputFileError(f"the output folder {o} {reason}: outputs may not overlap the "
+                             "study's inputs", where,
+                             "choose an output folder apart from the problem, catalogue and "
+                             "study folders, e.g. out/<name>")
+
+
+def _prepare_output(study, out_dir) -> Path:
+    """The output folder, checked and created."""
+    given = out_dir is not None
+    out = Path(out_dir) if given else Path(study.output_dir)
+    where = str(out) if given else study.where("output")
+    check_output_folder(study, out, where)
+    if out.exists() and not out.is_dir():
+        raise InputFileError(f"the output folder {out} is not a folder", where,
+                             "name a folder; it is created if missing")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputFileError(f"cannot create the output folder {out} "
+                             f"({exc.strerror or type(exc).__name__})", where,
+                             "choose a folder you can write to") from None
+    return out
 
 
 #: objectives are compared at this many significant digits, the precision the allocation
@@ -288,6 +448,75 @@ def round_significant(values: np.ndarray, digits: int) -> np.ndarray:
     return np.where(np.isfinite(v) & (v != 0), np.round(v * scale) / scale, v)
 
 
+#: relative resolution of the comparison floors (:func:`objective_floors`)
+FLOOR_RESOLUTION = 1e-9
+
+
+def _demand_scales(study) -> dict[str, float]:
+    """Weighted means over the problems of the demand's size, per metric unit suffix.
+
+    ``nm2``: mean(τ²), N²·m²; ``nm``: its root, N·m; ``j``: ∫|τ·ω| dt, J;
+    ``w``: mean(|τ·ω|), W; ``pct``: 100.  A zero demand counts as 1 (SI).
+    """
+    w = np.asarray(study.problem_weights, float)
+    w = w / w.sum()
+    tau2 = float(sum(wi * np.mean(tr.torque_nm ** 2) for wi, tr in zip(w, study.traces,
+                                                                        strict=True)))
+    power = [np.abs(tr.mechanical_power_w) for tr in study.traces]
+    p_mean = float(sum(wi * np.mean(p) for wi, p in zip(w, power, strict=True)))
+    energy = float(sum(wi * trapezoid(p, tr.dt_s)
+                       for wi, p, tr in zip(w, power, study.traces, strict=True)))
+    scales = {"nm2": tau2, "nm": np.sqrt(tau2), "j": energy, "w": p_mean, "pct": 100.0}
+    return {k: (v if np.isfinite(v) and v > 0 else 1.0) for k, v in scales.items()}
+
+
+def objective_floors(study, objectives) -> np.ndarray:
+    """The resolution below which two values of each objective count as equal.
+
+    ``FLOOR_RESOLUTION`` (1e-9) times the demand's scale in the objective's
+    unit (:func:`_demand_scales`): a PI (N²·m²) below 1e-9 × the weighted
+    mean of mean(τ²) over the problems is a perfect rendering, whatever the
+    solver's round-off left (1e-31 or 1e-34); energies, torques, powers and
+    shares likewise against ∫|τ·ω| dt, RMS τ, mean |τ·ω| and 100 %.  Cost,
+    mass and currents have no floor (0: compared at :data:`COMPARE_DIGITS`).
+
+    Returns
+    -------
+    ndarray, shape (len(objectives),)
+        Floors in the objectives' units.
+    """
+    scales = _demand_scales(study)
+    out = []
+    for name in objectives:
+        suffix = str(name).rsplit("_", 1)[-1]
+        out.append(FLOOR_RESOLUTION * scales[suffix] if suffix in scales else 0.0)
+    return np.asarray(out, float)
+
+
+def comparable(values: np.ndarray, floors: np.ndarray) -> np.ndarray:
+    """Objective values as the front compares them: on a grid of ``floors``, then rounded.
+
+    Each column with a floor f > 0 is rounded to a multiple of f (so values
+    closer to 0 than f/2 are 0 and tie), then every value to
+    :data:`COMPARE_DIGITS` significant digits.  Element-wise, so the result
+    does not depend on the order of the rows.
+
+    Parameters
+    ----------
+    values : ndarray, shape (n, k)
+        Objective values (inf and NaN are kept).
+    floors : ndarray, shape (k,)
+        Per-objective resolution in the objectives' units (0: none).
+    """
+    v = np.asarray(values, float)
+    f = np.asarray(floors, float)
+    safe = np.where(f > 0, f, 1.0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        gridded = np.where(f > 0, np.round(v / safe) * safe, v)
+    gridded = np.where(np.isfinite(v), gridded, v)
+    return round_significant(gridded, COMPARE_DIGITS)
+
+
 #: design spaces up to this size get their exact front computed too when optuna searches them
 EXACT_FRONT_LIMIT = 20_000
 
@@ -295,7 +524,6 @@ EXACT_FRONT_LIMIT = 20_000
 def _exhaustive(study, space, spec, journal_path: Path, key: str, workers, scheduler,
                 progress_stream):
     """Evaluate every design not yet in the journal; rows of all of them."""
-    journal = Journal(journal_path, key)
     if workers is None and scheduler is None and spec.strategy == "heuristic":
         # the heuristic costs ~0.1 ms per design and problem: starting worker processes
         # (a second or two each) would take longer than the work
@@ -304,25 +532,31 @@ def _exhaustive(study, space, spec, journal_path: Path, key: str, workers, sched
             workers = 1
     tasks = [GroupTask(_group_key(g.spring, g.brake), g.spring, g.brake, tuple(g.motors),
                        tuple(g.indices)) for g in space.by_spring_brake()]
-    pending = [t for t in tasks if not journal.done(t.key)]
-    n_pending = sum(len(t.indices) for t in pending)
-    resumed = sum(len(t.indices) for t in tasks) - n_pending
-    kind, n_workers = "none", 0
-    if pending:
-        executor = make_executor(study.traces, study.problem_weights, spec, workers, scheduler)
-        bar = Progress(n_pending, progress_stream, label="designs")
-        try:
-            for gkey, rows in executor.run(pending):
-                journal.append(gkey, rows)
-                bar.update(max(len(rows), 1))
-        finally:
-            bar.close()
-            executor.close()
-        kind, n_workers = executor.kind, executor.workers
-    return journal.rows(), n_pending, resumed, kind, n_workers
+    expected = {t.key: [(int(i), d.design_id) for i, d in zip(t.indices,
+                                                             space.designs(t.indices),
+                                                             strict=True)]
+                for t in tasks}
+    with Journal(journal_path, key, expected) as journal:
+        pending = [t for t in tasks if not journal.done(t.key)]
+        n_pending = sum(len(t.indices) for t in pending)
+        resumed = sum(len(t.indices) for t in tasks) - n_pending
+        kind, n_workers = "none", 0
+        if pending:
+            executor = make_executor(study.traces, study.problem_weights, spec, workers,
+                                     scheduler)
+            bar = Progress(n_pending, progress_stream, label="designs")
+            try:
+                for gkey, rows in executor.run(pending):
+                    journal.append(gkey, rows)
+                    bar.update(max(len(rows), 1))
+            finally:
+                bar.close()
+                executor.close()
+            kind, n_workers = executor.kind, executor.workers
+        return journal.rows(), n_pending, resumed, kind, n_workers
 
 
-def _hypervolume_share(study, found_rows, exact_rows) -> dict[str, Any]:
+def _hypervolume_share(study, found_rows, exact_rows, floors) -> dict[str, Any]:
     """Hypervolume of a searched front as a share of the exact front's (normalised objectives)."""
     from .pareto import hypervolume, non_dominated
 
@@ -330,8 +564,9 @@ def _hypervolume_share(study, found_rows, exact_rows) -> dict[str, Any]:
 
     def front(rows):
         d = pd.DataFrame(rows)
-        ok = d["rated"].astype(bool).to_numpy() & study.satisfies_constraints(d)
-        v = round_significant(d[obj].to_numpy(float), COMPARE_DIGITS)
+        d["status"] = d["status"].fillna("").astype(str)
+        ok = _feasible(d, study, obj)
+        v = comparable(d[obj].to_numpy(float), floors)
         return v[non_dominated(v, ok)]
 
     ex, fo = front(exact_rows), front(found_rows)
