@@ -8,11 +8,90 @@ immutable).
 
 from __future__ import annotations
 
+import math
+import reprlib
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic_core import PydanticCustomError
 
-__all__ = ["StrictModel", "describe_validation_error", "first_error_loc"]
+__all__ = ["StrictModel", "describe_validation_error", "first_error_loc", "excerpt",
+           "plain_number", "out_of_range", "shorten", "EXCERPT_CHARS"]
+
+#: longest excerpt of a user's value quoted in a message, characters
+EXCERPT_CHARS = 60
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 2
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 4
+_REPR.maxstring = EXCERPT_CHARS
+_REPR.maxother = EXCERPT_CHARS
+
+
+def plain_number(value: Any) -> Any:
+    """A numpy scalar as the Python number it holds (``np.float64(0.02)`` -> ``0.02``).
+
+    Other values are returned unchanged.
+    """
+    if getattr(value, "shape", None) == () and hasattr(value, "item"):
+        try:
+            return value.item()
+        except (TypeError, ValueError):
+            return value
+    return value
+
+
+def out_of_range(value: float, lo: float, hi: float, unit: str) -> PydanticCustomError:
+    """The validation error of a number outside the physical range [lo, hi] of its field.
+
+    Parameters
+    ----------
+    value : float
+        The number given.
+    lo, hi : float
+        The range, in ``unit``.
+    unit : str
+        The field's unit, for the message (``"must be within 0.0001..100 N*m/A"``).
+    """
+    span = f"{lo:g}..{hi:g} {unit}".rstrip()
+    return PydanticCustomError("out_of_range", "must be within {range}, got {got}",
+                               {"range": span, "got": excerpt(value)})
+
+
+def shorten(text: str, limit: int = EXCERPT_CHARS) -> str:
+    """``text`` cut to at most ``limit`` characters (``...`` marks the cut), unquoted."""
+    text = str(text)
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
+
+def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
+    """A short ``repr`` of a user's value for a message: at most ``limit`` characters.
+
+    Containers are shown with their first few items only and never expanded
+    whole, numpy scalars as plain numbers, floats with ``repr`` (``0.1``,
+    ``1e-300``), long strings cut with ``...``.
+
+    Parameters
+    ----------
+    value : object
+        What the user gave.
+    limit : int
+        Longest result, characters.
+    """
+    value = plain_number(value)
+    if isinstance(value, float) and math.isfinite(value):
+        text = repr(value)
+    elif isinstance(value, str):
+        text = repr(value[: limit + 1])
+    else:
+        try:
+            text = _REPR.repr(value)
+        except Exception:  # a hostile __repr__: name the type only
+            text = f"<{type(value).__name__}>"
+    if len(text) > limit:
+        keep = max(limit - 4, 1)
+        text = text[:keep] + "..." + (text[-1] if text[-1] in "'\"])}" else "")
+    return text
 
 
 class StrictModel(BaseModel):
@@ -41,6 +120,11 @@ _RULES = {
     "too_short": "must have at least {min_length} items",
     "too_long": "must have at most {max_length} items",
     "string_too_short": "must not be empty",
+    "string_too_long": "must have at most {max_length} characters",
+    "string_pattern_mismatch": "must match {pattern}",
+    "out_of_range": "must be within {range}",
+    "invalid_id": "{rule}",
+    "quantity_parsing": "must be a number or a quantity string such as '1.5 {unit}'",
 }
 
 
@@ -50,7 +134,7 @@ def _loc_str(loc: tuple[Any, ...]) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + shorten(str(part))
     return out
 
 
@@ -80,17 +164,17 @@ def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()
     key = _loc_str(loc)
     etype = err.get("type", "")
     ctx = err.get("ctx") or {}
-    got = err.get("input")
+    got = ctx["got"] if "got" in ctx else excerpt(err.get("input"))
     if etype == "extra_forbidden":
-        return f"unknown key {key!r} (remove it or check its spelling)"
+        return f"unknown key {excerpt(key)} (remove it or check its spelling)"
     if etype == "missing":
-        return f"missing required key {key!r}"
+        return f"missing required key {excerpt(key)}"
     if etype in _RULES:
         try:
             rule = _RULES[etype].format(**ctx)
-        except (KeyError, IndexError):
+        except (KeyError, IndexError, ValueError):
             rule = err.get("msg", etype)
-        return f"{key} {rule}, got {got!r}" if key else f"{rule}, got {got!r}"
+        return f"{key} {rule}, got {got}" if key else f"{rule}, got {got}"
     msg = err.get("msg", etype)
     # pydantic prefixes messages raised in validators with "Value error, "
     for lead in ("Value error, ", "Assertion failed, "):

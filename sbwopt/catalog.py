@@ -37,7 +37,7 @@ import pandas as pd
 from pydantic import ValidationError
 
 from ._io import load_yaml
-from ._validation import describe_validation_error
+from ._validation import describe_validation_error, excerpt
 from .components import COMPONENT_TYPES, Component, Motor, MRBrake, Spring
 from .errors import CatalogError, InputFileError, UsageError
 
@@ -91,18 +91,25 @@ def _normalise_kind(kind: str | None) -> str | None:
     name = str(kind).strip().lower()
     name = _KIND_OF_KEY.get(name, name)
     if name not in KINDS:
-        raise UsageError(f"unknown component kind {kind!r}", "kind",
+        raise UsageError(f"unknown component kind {excerpt(kind)}", "kind",
                          "use motor, brake or spring")
     return name
 
 
+#: longest word spelling suggestions are looked for (difflib is quadratic in it)
+_MAX_SUGGEST_CHARS = 80
+
+
 def _close_first(word: str, known: Sequence[str]) -> list[str]:
+    if len(word) > _MAX_SUGGEST_CHARS:
+        return list(known)
     close = difflib.get_close_matches(word, list(known), n=len(known), cutoff=0.5)
     return close + [k for k in known if k not in close]
 
 
 def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
-    close = difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+    close = (difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+             if len(word) <= _MAX_SUGGEST_CHARS else [])
     if close:
         return f"did you mean {close[0]!r}?"
     return f"{what}: {', '.join(known)}"
@@ -149,14 +156,14 @@ def component_from_mapping(kind: str, data: Mapping[str, Any], where: str) -> Co
             loc = err.get("loc", ())
             if err.get("type") == "extra_forbidden" and len(loc) == 1:
                 key = str(loc[0])
-                raise CatalogError(f"unknown key {key!r}", where,
+                raise CatalogError(f"unknown key {excerpt(key)}", where,
                                    _did_you_mean(key, _field_order(cls.kind),
                                                  f"keys of a {cls.kind}")) from None
         err = errors[0]
         if err.get("type") == "model_type":
             key = ".".join(str(p) for p in err.get("loc", ()))
             raise CatalogError(f"{key} must be a mapping of keys to values, got "
-                               f"{err.get('input')!r}", where,
+                               f"{excerpt(err.get('input'))}", where,
                                "write it like {current_a: [0, 1.0], torque_nm: [0, 5.0]}"
                                if key == "curve" else None) from None
         raise CatalogError(describe_validation_error(exc), where) from None
@@ -273,13 +280,13 @@ class Catalog:
         plural = _PLURAL[kind]
         if cid in self._entries:
             other = self._entries[cid].component.kind
-            raise CatalogError(f"{cid!r} is a {other}, not a {kind}", where,
+            raise CatalogError(f"{excerpt(cid)} is a {other}, not a {kind}", where,
                                f"pick one of the {plural}: {self._listing(kind, cid)}"
                                if table else f"the catalogue has no {plural}")
         if not table:
-            raise CatalogError(f"unknown {kind} id {cid!r}", where,
+            raise CatalogError(f"unknown {kind} id {excerpt(cid)}", where,
                                f"the catalogue has no {plural}; add a catalogue that has some")
-        raise CatalogError(f"unknown {kind} id {cid!r}", where,
+        raise CatalogError(f"unknown {kind} id {excerpt(cid)}", where,
                            f"known {plural}: {self._listing(kind, cid)}")
 
     def _listing(self, kind: str, cid: str) -> str:
@@ -314,7 +321,7 @@ class Catalog:
             return self._entries[id].component
         where = ", ".join(self._files) or "catalogue"
         ordered = _close_first(str(id), list(self._entries))
-        raise CatalogError(f"unknown id {id!r}", where,
+        raise CatalogError(f"unknown id {excerpt(id)}", where,
                            f"known ids: {', '.join(ordered[:_MAX_LISTED_IDS])}"
                            if ordered else "the catalogue is empty")
 
@@ -370,7 +377,7 @@ def _check_file(path: Path, shown: str) -> str:
 def _entry_where(base: str, data: Any) -> str:
     cid = data.get("id") if isinstance(data, Mapping) else None
     if isinstance(cid, str) and cid.strip():
-        return f"{base} {cid.strip()!r}"
+        return f"{base} {excerpt(cid.strip())}"
     if isinstance(cid, int) and not isinstance(cid, bool):
         return f"{base} {str(cid)!r}"
     return base
@@ -392,7 +399,7 @@ def _yaml_entries(path: Path, shown: str) -> list[_Entry]:
     entries: list[_Entry] = []
     for key, items in data.items():
         if key not in _KIND_OF_KEY:
-            raise CatalogError(f"unknown top-level key {key!r}", shown,
+            raise CatalogError(f"unknown top-level key {excerpt(key)}", shown,
                                _did_you_mean(str(key), list(_KIND_OF_KEY),
                                              "top-level keys of a catalogue"))
         kind = _KIND_OF_KEY[key]
@@ -406,7 +413,7 @@ def _yaml_entries(path: Path, shown: str) -> list[_Entry]:
             where = _entry_where(f"{shown}: {key}[{index}]", item)
             if not isinstance(item, Mapping):
                 raise CatalogError(f"an entry must be a mapping of keys to values, got "
-                                   f"{item!r}", where,
+                                   f"{excerpt(item)}", where,
                                    "write the entry as 'id: ...' followed by its keys")
             entries.append(_Entry(component_from_mapping(kind, item, where), shown, where))
     if not entries:
@@ -443,11 +450,13 @@ def _csv_columns(kind: str) -> list[str]:
 
 def _split_numbers(cell: str, column: str, where: str) -> list[float]:
     parts = [p for p in _LIST_SEPARATORS.split(cell.strip()) if p]
-    try:
-        return [float(p) for p in parts]
-    except ValueError:
-        raise CatalogError(f"{column} must be numbers separated by spaces or semicolons, got "
-                           f"{cell!r}", where, "write the cell like '0 0.15 0.25'") from None
+    plain = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"  # no nan, inf, 1_000 or 0x10
+    for p in parts:
+        if not re.fullmatch(plain, p) or not math.isfinite(float(p)):
+            raise CatalogError(f"{column} must be numbers separated by spaces or semicolons, "
+                               f"got {excerpt(cell)}, where {excerpt(p)} is not a finite "
+                               "decimal number", where, "write the cell like '0 0.15 0.25'")
+    return [float(p) for p in parts]
 
 
 def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
@@ -455,16 +464,46 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
     plural = _PLURAL[kind]
     known = _csv_columns(kind)
     try:
-        with path.open(encoding="utf-8-sig", newline="") as fh:
-            reader = csv.reader(fh)
-            rows = [(reader.line_num, row) for row in reader]
-    except UnicodeDecodeError:
-        raise CatalogError("cannot read the CSV file: it is not UTF-8 text", shown,
-                           "export the spreadsheet as CSV UTF-8") from None
-    except (OSError, csv.Error) as exc:
-        raise CatalogError(f"cannot read the CSV file ({exc})", shown) from None
-    rows = [(n, row) for n, row in rows
-            if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")]
+        raw = path.read_bytes().replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    except OSError as exc:
+        raise CatalogError(f"cannot read the CSV file ({exc.strerror or type(exc).__name__})",
+                           shown, "check the path and its permissions") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise CatalogError("cannot read the CSV file: the line is not UTF-8 text",
+                           f"{shown}: line {line}", "export the spreadsheet as CSV UTF-8") from None
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        raise CatalogError("the line holds a NUL byte: the file is binary (or UTF-16), not CSV "
+                           "text", f"{shown}: line {line}", "export the spreadsheet as CSV UTF-8")
+    # comment lines become blank ones, so that every record keeps its physical line number
+    lines = re.sub(r"(?m)^[ \t]*#[^\n]*", "", text).split("\n")
+    if lines[-1] == "":
+        lines.pop()
+    records: list[tuple[int, list[str]]] = []
+    reader = csv.reader((ln + "\n" for ln in lines), strict=True)
+    start = 1  # the physical line the record being read starts on
+    try:
+        for row in reader:
+            if reader.line_num > start:
+                raise CatalogError(f"a quoted cell opened on this line runs on to line "
+                                   f"{reader.line_num}", f"{shown}: line {start}",
+                                   "close the quote on the line it opens; a cell cannot hold "
+                                   "a line break")
+            records.append((start, row))
+            start = reader.line_num + 1
+    except csv.Error as exc:
+        quoting = ("close every quote on the line it opens; write a quote inside a quoted cell "
+                   "as two quotes")
+        what, fix = (("a quote opened on this line is never closed", quoting)
+                     if "end of data" in str(exc) else
+                     (f"a cell is longer than {csv.field_size_limit()} characters",
+                      "shorten the cell") if "field limit" in str(exc) else
+                     (f"broken quoting: {exc}", quoting))
+        raise CatalogError(what, f"{shown}: line {start}", fix) from None
+    rows = [(n, row) for n, row in records if any(c.strip() for c in row)]
     if not rows:
         raise CatalogError("the CSV file is empty", shown,
                            f"write a header line with the {kind} field names, then one "
@@ -486,14 +525,16 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
         cells = [c.strip() for c in cells]
         cid = cells[header.index("id")] if "id" in header and len(cells) > header.index("id") \
             else ""
-        where = f"{shown}: line {line}" + (f" {cid!r}" if cid else "")
-        if len(cells) > len(header):
+        where = f"{shown}: line {line}" + (f" {excerpt(cid)}" if cid else "")
+        if len(cells) != len(header):
             raise CatalogError(f"the line has {len(cells)} cells but the header has "
                                f"{len(header)} columns", where,
-                               "remove the extra cells or quote cells that contain commas")
+                               "remove the extra cells or quote cells that contain commas"
+                               if len(cells) > len(header) else
+                               "add the missing cells; leave a cell empty between two commas")
         data: dict[str, Any] = {}
         curve: dict[str, list[float]] = {}
-        for col, cell in zip(header, cells, strict=False):
+        for col, cell in zip(header, cells, strict=True):
             if not cell:
                 continue
             if col in CSV_LIST_COLUMNS:

@@ -48,7 +48,11 @@ class Design:
 
     @property
     def design_id(self) -> str:
-        """Readable id: the part ids joined by ``+`` (spring, brake, motor order)."""
+        """Readable id: the part ids joined by ``+`` (spring, brake, motor order).
+
+        Part ids never contain ``+`` (:func:`sbwopt.components.base.check_id`),
+        so two different designs never share a design id.
+        """
         return "+".join(p.id for p in self.parts)
 
     @property

@@ -41,14 +41,14 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from ._io import load_yaml
-from ._validation import StrictModel, _loc_str, describe_validation_error
+from ._validation import StrictModel, _loc_str, describe_validation_error, excerpt
 from .allocation import DEFAULT_PI_MAX_NM2
 from .catalog import Catalog, load_catalogs
 from .components import Motor, MRBrake, Spring
 from .errors import InputFileError
 from .metrics import METRIC_NAMES
 from .trace import Trace, load_trace
-from .units import to_si
+from .units import parse_number, to_si
 
 __all__ = [
     "StudyError",
@@ -134,8 +134,18 @@ def _quote_list(names: Sequence[str]) -> str:
     return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
 
 
+#: longest word spelling suggestions are looked for (difflib is quadratic in it)
+_MAX_SUGGEST_CHARS = 80
+
+
+def _close(word: str, known: Sequence[str], n: int, cutoff: float) -> list[str]:
+    if len(word) > _MAX_SUGGEST_CHARS:
+        return []
+    return difflib.get_close_matches(word, list(known), n=n, cutoff=cutoff)
+
+
 def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
-    close = difflib.get_close_matches(str(word), list(known), n=3, cutoff=0.6)
+    close = _close(str(word), known, 3, 0.6)
     if close:
         return f"did you mean {_quote_list(close)}?"
     return f"{what}: {', '.join(known)}"
@@ -143,7 +153,7 @@ def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
 
 def _metric_fix(name: str) -> str:
     word = str(name).strip()
-    close = difflib.get_close_matches(word, list(METRIC_NAMES), n=3, cutoff=0.6)
+    close = _close(word, METRIC_NAMES, 3, 0.6)
     if not close and len(word) >= 2:
         close = [m for m in METRIC_NAMES if m.startswith(word)][:3]
     if close:
@@ -158,7 +168,8 @@ def _as_list(value: Any, what: str, example: str) -> list[Any]:
     if value is None:
         raise _invalid(f"is empty: give at least one {what}", fix=f"write it like {example}")
     if not isinstance(value, list | tuple):
-        raise _invalid(f"must be a list of {what}s, got {value!r}", fix=f"write it like {example}")
+        raise _invalid(f"must be a list of {what}s, got {excerpt(value)}",
+                       fix=f"write it like {example}")
     if not value:
         raise _invalid(f"is an empty list: give at least one {what}",
                        fix=f"write it like {example}")
@@ -168,22 +179,21 @@ def _as_list(value: Any, what: str, example: str) -> list[Any]:
 def _number_or_quantity(value: Any, unit: str | None, sub: tuple[Any, ...]) -> Any:
     """A float from a number, a numeric string or (with a unit) a quantity string."""
     if isinstance(value, bool):
-        raise _invalid(f"must be a number, got {value!r}", sub)
+        raise _invalid(f"must be a number, got {excerpt(value)}", sub)
     if isinstance(value, int | float):
         return float(value)
     if isinstance(value, str):
-        try:
-            return float(value.strip())
-        except ValueError:
-            pass
+        number = parse_number(value)
+        if number is not None:
+            return number
         if unit is None:
-            raise _invalid(f"must be a number, got {value!r}", sub)
+            raise _invalid(f"must be a number, got {excerpt(value)}", sub)
         try:
             return to_si(value, unit)
         except InputFileError as exc:
             if exc.what.startswith("cannot parse"):
                 raise _invalid(f"must be a number or a quantity string in {unit}, got "
-                               f"{value!r}", sub, f"write a number, or e.g. '1.5 {unit}'") \
+                               f"{excerpt(value)}", sub, f"write a number, or e.g. '1.5 {unit}'") \
                     from None
             raise _invalid(exc.what, sub, exc.fix) from None
     return value
@@ -192,9 +202,10 @@ def _number_or_quantity(value: Any, unit: str | None, sub: tuple[Any, ...]) -> A
 def spring_id_for_rate(rate_nm_per_rad: float) -> str:
     """Id of the ad-hoc spring of a rate, ``rate-<k>`` (k in N·m/rad, 6 digits).
 
-    The same ids as ``sbwopt allocate --spring-rate`` gives its springs.
+    The same ids as ``sbwopt allocate --spring-rate`` gives its springs.  An
+    exponent is written without ``+`` (``rate-1e06``): ``+`` joins design ids.
     """
-    return f"rate-{rate_nm_per_rad:.6g}"
+    return f"rate-{rate_nm_per_rad:.6g}".replace("e+", "e")
 
 
 # ---------------------------------------------------------------------- schema
@@ -204,6 +215,28 @@ NonNegativeFloat = Annotated[float, BeforeValidator(_not_bool),
                              Field(ge=0.0, allow_inf_nan=False)]
 PositiveInt = Annotated[int, BeforeValidator(_strict_int), Field(gt=0)]
 NonNegativeInt = Annotated[int, BeforeValidator(_strict_int), Field(ge=0)]
+#: largest problem weight; weights are relative, so a wider span only invites overflow
+MAX_WEIGHT = 1e6
+#: smallest problem weight
+MIN_WEIGHT = 1e-6
+#: largest PI budget, N²·m² (a PI is a mean square of torques of at most 1e4 N·m)
+MAX_PI_NM2 = 1e8
+#: largest magnitude of a constraint bound
+MAX_BOUND = 1e15
+#: most trials of an optuna search
+MAX_TRIALS = 10_000_000
+#: largest sampler seed (numpy and optuna take 32-bit seeds)
+MAX_SEED = 2**32 - 1
+#: most local worker processes
+MAX_WORKERS = 1024
+#: longest study name, characters (it names the output folder)
+MAX_NAME_CHARS = 64
+#: longest path or glob in a study file, characters
+MAX_PATH_CHARS = 1024
+_NAME = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{MAX_NAME_CHARS - 1}}}")
+Weight = Annotated[float, BeforeValidator(_not_bool),
+                   Field(gt=0.0, le=MAX_WEIGHT, allow_inf_nan=False)]
+PathText = Annotated[str, Field(min_length=1, max_length=MAX_PATH_CHARS)]
 Selection = Literal["all", "none"] | tuple[str, ...]
 
 
@@ -215,11 +248,19 @@ class ProblemEntry(StrictModel):
     path : str
         Trace file or glob (``*``, ``?``, ``[...]``, ``**`` for any folder depth).
     weight : float
-        Weight (> 0, default 1) of each trace it matches in the study's means.
+        Weight (1e-6 to 1e6, default 1) of each trace it matches in the study's means.
     """
 
-    path: Annotated[str, Field(min_length=1)]
-    weight: PositiveFloat = 1.0
+    path: PathText
+    weight: Weight = 1.0
+
+    @field_validator("weight")
+    @classmethod
+    def _weight_floor(cls, value: float) -> float:
+        if value < MIN_WEIGHT:
+            raise _invalid(f"must be within {MIN_WEIGHT:g}..{MAX_WEIGHT:g}, got {excerpt(value)}",
+                           fix="weights are relative: give e.g. 1 and 2")
+        return value
 
     @model_validator(mode="before")
     @classmethod
@@ -229,7 +270,7 @@ class ProblemEntry(StrictModel):
         if isinstance(data, Mapping):
             return data
         raise _invalid(f"a problem must be a path or glob, or a mapping {{path, weight}}, got "
-                       f"{data!r}", fix="write it like ../problems/run*.csv or "
+                       f"{excerpt(data)}", fix="write it like ../problems/run*.csv or "
                        "{path: ../problems/run1.csv, weight: 2}")
 
 
@@ -257,22 +298,24 @@ class DesignSpaceConfig(StrictModel):
             text = value.strip().lower()
             if text in ("all", "none"):
                 return text
-            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got {value!r}",
+            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got "
+                           f"{excerpt(value)}",
                            fix=f"write it like {example}")
         if not isinstance(value, list | tuple):
-            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got {value!r}",
+            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got "
+                           f"{excerpt(value)}",
                            fix=f"write it like {example}")
         ids: list[str] = []
         for index, item in enumerate(value):
             if isinstance(item, int) and not isinstance(item, bool):
                 item = str(item)
             if not isinstance(item, str) or not item.strip():
-                raise _invalid(f"must be a {_SINGULAR[kind]} id, got {item!r}", (index,),
+                raise _invalid(f"must be a {_SINGULAR[kind]} id, got {excerpt(item)}", (index,),
                                f"write each id as it appears in the catalogue, e.g. {kind}: "
                                "[ID1, ID2]")
             item = item.strip()
             if item in ids:
-                raise _invalid(f"{_SINGULAR[kind]} id {item!r} is listed twice", (index,),
+                raise _invalid(f"{_SINGULAR[kind]} id {excerpt(item)} is listed twice", (index,),
                                "list each id once")
             ids.append(item)
         return tuple(ids)
@@ -283,17 +326,21 @@ class DesignSpaceConfig(StrictModel):
         if value is None:
             return ()
         if not isinstance(value, list | tuple):
-            raise _invalid(f"must be a list of spring rates, got {value!r}",
+            raise _invalid(f"must be a list of spring rates, got {excerpt(value)}",
                            fix="write it like [5.84, '0.1 N*m/deg']")
         rates: list[float] = []
         for index, item in enumerate(value):
             rate = _number_or_quantity(item, "N*m/rad", (index,))
             if not isinstance(rate, float) or not np.isfinite(rate) or rate <= 0.0:
-                raise _invalid(f"must be a spring rate > 0 N·m/rad, got {item!r}", (index,),
+                raise _invalid(f"must be a spring rate > 0 N·m/rad, got {excerpt(item)}", (index,),
                                "give a number in N·m/rad or a quantity string such as "
                                "'0.102 N*m/deg'")
+            lo, hi = Spring.field_ranges["rate_nm_per_rad"]
+            if not lo <= rate <= hi:
+                raise _invalid(f"must be a spring rate within {lo:g}..{hi:g} N·m/rad, got "
+                               f"{excerpt(item)}", (index,), "check the value and its unit")
             if spring_id_for_rate(rate) in (spring_id_for_rate(r) for r in rates):
-                raise _invalid(f"rate {item!r} repeats an earlier rate (same id "
+                raise _invalid(f"rate {excerpt(item)} repeats an earlier rate (same id "
                                f"{spring_id_for_rate(rate)!r})", (index,), "list each rate once")
             rates.append(rate)
         return tuple(rates)
@@ -307,14 +354,14 @@ class AllocationConfig(StrictModel):
     strategy : {"heuristic", "optimal"}
         The thesis's sign-of-power rule, or least energy under a PI budget.
     pi_max_nm2 : float, optional
-        PI budget of ``optimal``, N·m² (>= 0; default 1e-3, as ``sbwopt
+        PI budget of ``optimal``, N·m² (0 to 1e8; default 1e-3, as ``sbwopt
         allocate``).  Not allowed with ``heuristic``.
     method : {"auto", "fast", "casadi"}, optional
         Solver path of ``optimal`` (default ``auto``).  Not allowed with ``heuristic``.
     """
 
     strategy: Literal["heuristic", "optimal"]
-    pi_max_nm2: NonNegativeFloat | None = None
+    pi_max_nm2: Annotated[NonNegativeFloat, Field(le=MAX_PI_NM2)] | None = None
     method: Literal["auto", "fast", "casadi"] | None = None
 
     @model_validator(mode="before")
@@ -344,8 +391,8 @@ class Bound(StrictModel):
     may also be quantity strings (``mass_kg: {max: "2500 g"}``).
     """
 
-    min: FiniteFloat | None = None
-    max: FiniteFloat | None = None
+    min: Annotated[FiniteFloat, Field(ge=-MAX_BOUND, le=MAX_BOUND)] | None = None
+    max: Annotated[FiniteFloat, Field(ge=-MAX_BOUND, le=MAX_BOUND)] | None = None
 
     @model_validator(mode="after")
     def _check(self) -> Bound:
@@ -400,16 +447,16 @@ class SearchConfig(StrictModel):
     method : {"exhaustive", "optuna"}
         Every design of the space (default), or an optuna study.
     trials : int, optional
-        Designs optuna evaluates (> 0; required for ``optuna``).
+        Designs optuna evaluates (1 to 1e7; required for ``optuna``).
     seed : int, optional
-        Sampler seed (>= 0; default 1; ``optuna`` only).
+        Sampler seed (0 to 2**32 - 1; default 1; ``optuna`` only).
     sampler : {"nsga2", "tpe", "random"}, optional
         Optuna sampler (default ``nsga2``; ``optuna`` only).
     """
 
     method: Literal["exhaustive", "optuna"] = "exhaustive"
-    trials: PositiveInt | None = None
-    seed: NonNegativeInt | None = None
+    trials: Annotated[PositiveInt, Field(le=MAX_TRIALS)] | None = None
+    seed: Annotated[NonNegativeInt, Field(le=MAX_SEED)] | None = None
     sampler: Literal["nsga2", "tpe", "random"] | None = None
 
     @model_validator(mode="before")
@@ -443,13 +490,13 @@ class ExecutorConfig(StrictModel):
     kind : {"local", "dask"}
         Worker processes on this machine, or a dask.distributed cluster.
     workers : int, optional
-        Local worker processes (>= 1; ``local`` only; None: the evaluator's default).
+        Local worker processes (1 to 1024; ``local`` only; None: the evaluator's default).
     scheduler : str, optional
         Dask scheduler address ``tcp://host:port`` (required for ``dask``).
     """
 
     kind: Literal["local", "dask"]
-    workers: PositiveInt | None = None
+    workers: Annotated[PositiveInt, Field(le=MAX_WORKERS)] | None = None
     scheduler: str | None = None
 
     @model_validator(mode="before")
@@ -478,7 +525,7 @@ class ExecutorConfig(StrictModel):
             return value
         match = _SCHEDULER.match(value)
         if match is None or not 1 <= int(match.group(2)) <= 65535:
-            raise _invalid(f"must be a scheduler address tcp://host:port, got {value!r}",
+            raise _invalid(f"must be a scheduler address tcp://host:port, got {excerpt(value)}",
                            fix="write it like tcp://10.0.0.5:8786")
         return value
 
@@ -493,22 +540,23 @@ class StudyConfig(StrictModel):
 
     name: Annotated[str, Field(min_length=1)]
     problems: tuple[ProblemEntry, ...]
-    catalogs: tuple[Annotated[str, Field(min_length=1)], ...]
+    catalogs: tuple[PathText, ...]
     design_space: DesignSpaceConfig = Field(default_factory=DesignSpaceConfig)
     allocation: AllocationConfig
     objectives: tuple[str, ...]
     constraints: dict[str, Bound] = Field(default_factory=dict)
     search: SearchConfig = Field(default_factory=SearchConfig)
-    output: Annotated[str, Field(min_length=1)] | None = None
+    output: PathText | None = None
     executor: ExecutorConfig | None = None
 
     @field_validator("name")
     @classmethod
     def _folder_name(cls, value: str) -> str:
-        if value in (".", "..") or "/" in value or "\\" in value:
-            raise _invalid(f"must be a plain name (it names the output folder out/<name>), got "
-                           f"{value!r}", fix="use letters, digits, '-' and '_', e.g. "
-                           "thesis-48kph")
+        if not _NAME.fullmatch(value):
+            raise _invalid(f"must be a plain name of 1 to {MAX_NAME_CHARS} letters, digits, '.', "
+                           f"'_' or '-', starting with a letter or digit (it names the output "
+                           f"folder out/<name>), got {excerpt(value)}",
+                           fix="e.g. name: thesis-48kph")
         return value
 
     @field_validator("problems", mode="before")
@@ -522,7 +570,7 @@ class StudyConfig(StrictModel):
         items = _as_list(value, "catalogue file or glob", "catalogs: [../catalogs/thesis.yaml]")
         for index, item in enumerate(items):
             if not isinstance(item, str):
-                raise _invalid(f"must be a catalogue path or glob, got {item!r}", (index,),
+                raise _invalid(f"must be a catalogue path or glob, got {excerpt(item)}", (index,),
                                "write it like ../catalogs/thesis.yaml")
         return items
 
@@ -532,10 +580,11 @@ class StudyConfig(StrictModel):
         items = _as_list(value, "metric name", "objectives: [cost_usd, mass_kg, energy_j, pi_nm2]")
         for index, item in enumerate(items):
             if not isinstance(item, str):
-                raise _invalid(f"must be a metric name, got {item!r}", (index,), _metric_fix(""))
+                raise _invalid(f"must be a metric name, got {excerpt(item)}", (index,),
+                               _metric_fix(""))
             name = item.strip()
             if name not in METRIC_NAMES:
-                raise _invalid(f"unknown metric {item!r}", (index,), _metric_fix(name))
+                raise _invalid(f"unknown metric {excerpt(item)}", (index,), _metric_fix(name))
             if name in [str(i).strip() for i in items[:index]]:
                 raise _invalid(f"objective {name!r} is listed twice", (index,),
                                "list each objective once")
@@ -547,12 +596,13 @@ class StudyConfig(StrictModel):
         if value is None:
             return {}
         if not isinstance(value, Mapping):
-            raise _invalid(f"must be a mapping of metric names to bounds, got {value!r}",
+            raise _invalid(f"must be a mapping of metric names to bounds, got {excerpt(value)}",
                            fix="write it like {pi_nm2: {max: 0.05}, cost_usd: {max: 300}}")
         out: dict[Any, Any] = {}
         for metric, spec in value.items():
             if not isinstance(metric, str) or metric.strip() not in METRIC_NAMES:
-                raise _invalid(f"unknown metric {metric!r}", (metric,), _metric_fix(str(metric)))
+                raise _invalid(f"unknown metric {excerpt(metric)}", (metric,),
+                               _metric_fix(str(metric)))
             metric = metric.strip()
             if isinstance(spec, Mapping):
                 unit = _METRIC_UNITS.get(metric.rsplit("_", 1)[-1])
@@ -561,7 +611,8 @@ class StudyConfig(StrictModel):
                         for key, val in spec.items()}
             else:
                 raise _invalid(f"must be a bound {{max: x}}, {{min: x}} or {{min: a, max: b}}, "
-                               f"got {spec!r}", (metric,), f"write it like {metric}: {{max: 1}}")
+                               f"got {excerpt(spec)}", (metric,),
+                               f"write it like {metric}: {{max: 1}}")
             out[metric] = spec
         return out
 
@@ -607,7 +658,7 @@ def _study_error(exc: ValidationError, shown: str) -> StudyError:
     if etype == "extra_forbidden":
         parent, key = loc[:-1], str(loc[-1])
         section = f"keys of {_loc_text(parent)}" if parent else "top-level keys of a study"
-        return StudyError(f"unknown key {key!r}", _where(shown, parent),
+        return StudyError(f"unknown key {excerpt(key)}", _where(shown, parent),
                           _did_you_mean(key, _keys_at(parent), section))
     if etype == "missing":
         parent, key = loc[:-1], str(loc[-1])
@@ -619,16 +670,16 @@ def _study_error(exc: ValidationError, shown: str) -> StudyError:
                "objectives": "e.g. objectives: [cost_usd, mass_kg, energy_j, pi_nm2]",
                "kind": "give kind: local or kind: dask",
                "path": "give the trace file or glob as path: ..."}.get(key)
-        return StudyError(f"missing required key {key!r}", _where(shown, parent), fix)
+        return StudyError(f"missing required key {excerpt(key)}", _where(shown, parent), fix)
     if etype == _ERR:
         return StudyError(str(ctx.get("what")), _where(shown, loc + tuple(ctx.get("sub", ()))),
                           ctx.get("fix") or None)
     if etype in ("model_type", "model_attributes_type", "dict_type"):
         example = _MAPPING_EXAMPLES.get(str(loc[0]) if loc else "")
-        return StudyError(f"must be a mapping of keys to values, got {err.get('input')!r}",
+        return StudyError(f"must be a mapping of keys to values, got {excerpt(err.get('input'))}",
                           _where(shown, loc), f"write it like {example}" if example else None)
     if etype in ("tuple_type", "list_type"):
-        return StudyError(f"must be a list, got {err.get('input')!r}", _where(shown, loc))
+        return StudyError(f"must be a list, got {excerpt(err.get('input'))}", _where(shown, loc))
     return StudyError(describe_validation_error(exc, prefix=loc), _where(shown, loc))
 
 
@@ -661,7 +712,7 @@ def validate_study_config(data: Any, source: str = "<study>") -> StudyConfig:
                          f"{type(data).__name__}", source, layout)
     for key in data:
         if not isinstance(key, str):
-            raise StudyError(f"keys must be names, got {key!r}", source, layout)
+            raise StudyError(f"keys must be names, got {excerpt(key)}", source, layout)
     try:
         return StudyConfig.model_validate(dict(data))
     except ValidationError as exc:
@@ -677,14 +728,14 @@ def _resolve_entry(text: str, base: Path, where: str, what: str) -> list[Path]:
         found = sorted({Path(m).resolve() for m in glob.glob(str(full), recursive=True)
                         if Path(m).is_file()})
         if not found:
-            raise StudyError(f"{what} pattern {text!r} matches no file (looked for {full})",
+            raise StudyError(f"{what} pattern {excerpt(text)} matches no file (looked for {full})",
                              where, "check the pattern; paths are relative to the study file")
         return found
     if not full.exists():
-        raise StudyError(f"{what} file {text!r} not found (looked for {full})", where,
+        raise StudyError(f"{what} file {excerpt(text)} not found (looked for {full})", where,
                          "check the path; paths are relative to the study file")
     if not full.is_file():
-        raise StudyError(f"{what} path {text!r} is not a file (looked for {full})", where,
+        raise StudyError(f"{what} path {excerpt(text)} is not a file (looked for {full})", where,
                          "name a file, or a glob such as dir/*.csv")
     return [full.resolve()]
 
@@ -715,7 +766,7 @@ def _resolve_catalogs(config: StudyConfig, base: Path, shown: str) -> tuple[Path
 
 
 def _listing(word: str, known: Sequence[str]) -> str:
-    close = difflib.get_close_matches(word, list(known), n=len(known), cutoff=0.5)
+    close = _close(word, known, len(known), 0.5)
     ordered = close + [k for k in known if k not in close]
     shown = ", ".join(ordered[:_MAX_LISTED])
     if len(ordered) > _MAX_LISTED:
@@ -738,13 +789,13 @@ def _resolve_kind(kind: str, selection: str | tuple[str, ...], catalog: Catalog,
         files = ", ".join(catalog.files)
         if cid in catalog:
             other = catalog.get(cid).kind
-            raise StudyError(f"{cid!r} is a {other}, not a {singular}", where,
+            raise StudyError(f"{excerpt(cid)} is a {other}, not a {singular}", where,
                              f"list it under design_space.{other}s" +
                              (f"; known {kind}: {_listing(cid, list(table))}" if table else ""))
         if not table:
-            raise StudyError(f"unknown {singular} id {cid!r}", where,
+            raise StudyError(f"unknown {singular} id {excerpt(cid)}", where,
                              f"the catalogues ({files}) have no {kind}")
-        raise StudyError(f"unknown {singular} id {cid!r}", where,
+        raise StudyError(f"unknown {singular} id {excerpt(cid)}", where,
                          f"known {kind} in {files}: {_listing(cid, list(table))}")
     return list(selection)
 

@@ -1,26 +1,46 @@
-"""Quantity parsing with pint.
+"""Quantity parsing: a small grammar in front of pint.
 
 YAML files may give a value either as a plain number in the unit its key names
 (``rate_nm_per_rad: 5.84``) or as a quantity string (``rate_nm_per_rad:
 "0.102 N*m/deg"``).  :func:`to_si` converts either into the key's unit.
+
+A quantity string is read by a grammar, never evaluated as an expression:
+
+    quantity := number [unit]
+    number   := [+-] digits [. digits] [(e|E) [+-] digits]     (no inner spaces)
+    unit     := factor ((* | / | space) factor)*
+    factor   := name [(** | ^) [-] digit]  |  ( unit ) [(** | ^) [-] digit]
+
+Names are looked up one by one in pint's registry; exponents are integers from
+-9 to 9 and parentheses nest at most 3 deep.  Dimensions that pint treats alike
+but a reader does not are told apart: an energy or power unit (J, kWh, cal, W)
+is refused where a torque is expected (N·m), a force-times-length unit where
+an energy is expected (J), and ratio units (percent, ppm) wherever the key is
+not itself a percentage.  Costs (``*_usd``) take plain numbers only
+(``"120 USD"`` is accepted too); no unit converts to US dollars.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import pint
-
+from ._validation import excerpt
 from .errors import InputFileError
 
-__all__ = ["registry", "to_si", "SUFFIX_UNITS"]
+if TYPE_CHECKING:
+    import pint
 
+__all__ = ["registry", "to_si", "parse_number", "SUFFIX_UNITS", "MAX_QUANTITY_CHARS"]
 
 
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
     """The shared pint registry, built on first use (building it takes about a second)."""
+    import pint
+
     return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
@@ -28,6 +48,7 @@ def __getattr__(name: str):  # ``sbwopt.units.ureg`` without building it at impo
     if name == "ureg":
         return registry()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: Unit suffix of a boundary name -> pint unit of that name.
 SUFFIX_UNITS: dict[str, str] = {
@@ -45,7 +66,7 @@ SUFFIX_UNITS: dict[str, str] = {
     "v": "V",
     "w": "W",
     "j": "J",
-    "usd": "dimensionless",
+    "usd": "USD",
     "m_s": "m/s",
     "kph": "km/h",
     "m_s2": "m/s**2",
@@ -60,10 +81,225 @@ SUFFIX_UNITS: dict[str, str] = {
     "m2": "m**2",
 }
 
+#: longest quantity string read, characters
+MAX_QUANTITY_CHARS = 80
+#: the unit of costs: plain numbers, or a number followed by this word
+COST_UNIT = "USD"
+_NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_NUMBER_RE = re.compile(_NUMBER)
+_LEAD_RE = re.compile(rf"\s*({_NUMBER})(?![\d.])\s*(.*?)\s*", re.DOTALL)
+_TOKEN_RE = re.compile(r"\s*(\*\*|\^|[*/()]|-?\d|%|[^\W\d]\w*)")
+_MAX_EXPONENT = 9
+_MAX_PARENS = 3
+_MAX_NAME_CHARS = 40
+#: base names (pint's, without prefix) of the dimensionless units that are angles
+_ANGLES = frozenset({"radian", "degree", "revolution", "turn", "arcminute", "arcsecond",
+                     "gradian", "steradian"})
 
-@lru_cache(maxsize=256)
+
+def parse_number(text: str) -> float | None:
+    """A plain decimal or scientific number (``"2.31"``, ``"-1e-3"``), else None.
+
+    Parameters
+    ----------
+    text : str
+        The text; surrounding whitespace is ignored.  ``inf``, ``nan``,
+        underscores and inner spaces are not numbers here.
+
+    Returns
+    -------
+    float or None
+        The value (possibly ±inf when the exponent overflows), or None when the
+        text is not a plain number.
+    """
+    text = text.strip()
+    if len(text) > MAX_QUANTITY_CHARS or not _NUMBER_RE.fullmatch(text):
+        return None
+    return float(text)
+
+
+class _UnitSyntaxError(Exception):
+    """The unit part of a quantity string breaks the grammar."""
+
+
+def _tokens(text: str) -> list[str]:
+    out, pos = [], 0
+    while pos < len(text):
+        match = _TOKEN_RE.match(text, pos)
+        if match is None:
+            rest = text[pos:].strip()
+            if not rest:
+                break
+            raise _UnitSyntaxError(f"unexpected {excerpt(rest[:10])}")
+        out.append(match.group(1))
+        pos = match.end()
+    return out
+
+
+class _UnitParser:
+    """Recursive-descent reader of the unit grammar; yields a normalised pint expression."""
+
+    def __init__(self, tokens: list[str]):
+        self.tokens = tokens
+        self.pos = 0
+        self.names: list[str] = []
+
+    def peek(self) -> str | None:
+        return self.tokens[self.pos] if self.pos < len(self.tokens) else None
+
+    def take(self) -> str:
+        tok = self.peek()
+        if tok is None:
+            raise _UnitSyntaxError("the unit ends too early")
+        self.pos += 1
+        return tok
+
+    def unit(self, depth: int) -> str:
+        parts = [self.factor(depth)]
+        while True:
+            tok = self.peek()
+            if tok in ("*", "/"):
+                self.pos += 1
+                parts.append(tok)
+            elif tok is None or tok == ")":
+                return "".join(parts)
+            else:  # juxtaposition: "N m" is N*m
+                parts.append("*")
+            parts.append(self.factor(depth))
+
+    def factor(self, depth: int) -> str:
+        tok = self.take()
+        if tok == "(":
+            if depth >= _MAX_PARENS:
+                raise _UnitSyntaxError(f"parentheses nest more than {_MAX_PARENS} deep")
+            inner = self.unit(depth + 1)
+            if self.take() != ")":
+                raise _UnitSyntaxError("a '(' is not closed")
+            base = f"({inner})"
+        elif tok == "%" or tok[0].isalpha() or tok[0] == "_":
+            if len(tok) > _MAX_NAME_CHARS:
+                raise _UnitSyntaxError(f"unit name longer than {_MAX_NAME_CHARS} characters")
+            self.names.append("percent" if tok == "%" else tok)
+            base = self.names[-1]
+        else:
+            raise _UnitSyntaxError(f"expected a unit name, found {excerpt(tok)}")
+        if self.peek() in ("**", "^"):
+            self.pos += 1
+            exp = self.take()
+            if not re.fullmatch(r"-?\d", exp):
+                raise _UnitSyntaxError(f"an exponent must be a whole number from "
+                                       f"-{_MAX_EXPONENT} to {_MAX_EXPONENT}, found "
+                                       f"{excerpt(exp)}")
+            base = f"{base}**{exp}"
+        return base
+
+    def parse(self) -> str:
+        if not self.tokens:
+            return ""
+        expr = self.unit(0)
+        if self.peek() is not None:
+            raise _UnitSyntaxError(f"unexpected {excerpt(self.peek())}")
+        return expr
+
+
+@lru_cache(maxsize=512)
+def _parse_unit(text: str) -> tuple[pint.Unit | None, tuple[str, ...]]:
+    """The pint unit of a unit expression and the base names it is made of."""
+    parser = _UnitParser(_tokens(text))
+    expr = parser.parse()
+    if not expr:
+        return None, ()
+    reg = registry()
+    bases = []
+    for name in parser.names:
+        try:
+            parsed = reg.parse_unit_name(name)
+        except Exception:  # pint raises several unrelated types
+            parsed = ()
+        if not parsed:
+            raise _UnitSyntaxError(f"unknown unit {excerpt(name)}")
+        bases.append(parsed[0][1])
+    return reg.Unit(expr), tuple(bases)
+
+
+@lru_cache(maxsize=128)
 def _unit(unit: str) -> pint.Unit:
     return registry().Unit(unit)
+
+
+@lru_cache(maxsize=64)
+def _dimension_of(base: str):
+    return registry().Unit(base).dimensionality
+
+
+def _family_rule(target: str, bases: tuple[str, ...]) -> str | None:
+    """Why a unit made of ``bases`` does not fit the target, or None when it fits."""
+    dims = {b: _dimension_of(b) for b in bases}
+    energy = _dimension_of("joule")
+    power = _dimension_of("watt")
+    force = _dimension_of("newton")
+    target_names = set(re.findall(r"[A-Za-z]+", target))
+    if "N" in target_names and "m" in target_names:  # a torque, or a rate of torque
+        for base, dim in dims.items():
+            if dim in (energy, power):
+                return f"{base} is an energy or power unit, not a torque (write N*m)"
+    if target == "J":
+        for base, dim in dims.items():
+            if dim == force:
+                return f"{base} is a force: N*m here would be a torque (write J, Wh or kWh)"
+    if target != "percent":
+        for base, dim in dims.items():
+            if len(dim) == 0 and base not in _ANGLES:
+                return f"{base} is a ratio, not a unit of {target}"
+    return None
+
+
+def _refuse(what: str, value: str, unit: str, where: str) -> InputFileError:
+    if unit == COST_UNIT:
+        fix = "write the cost as a plain number of US dollars, e.g. 120"
+    else:
+        fix = f"write a number, or a quantity string like '1.5 {unit}'; the key's unit is {unit}"
+    return InputFileError(f"{what}, got {excerpt(value)}", where, fix)
+
+
+def _quantity(text: str, unit: str, where: str) -> float:
+    if len(text) > MAX_QUANTITY_CHARS:
+        raise InputFileError(f"cannot parse quantity: longer than {MAX_QUANTITY_CHARS} "
+                             f"characters, got {excerpt(text)}", where,
+                             f"write it like '0.102 N*m/deg'; the key's unit is {unit}")
+    match = _LEAD_RE.fullmatch(text)
+    if match is None:
+        raise _refuse("cannot parse quantity: expected a number, then a unit", text, unit, where)
+    magnitude = float(match.group(1))
+    unit_text = match.group(2)
+    if unit == COST_UNIT:
+        if unit_text and unit_text.upper() != COST_UNIT:
+            raise _refuse("a cost takes no unit but USD", text, unit, where)
+        return magnitude
+    try:
+        source, bases = _parse_unit(unit_text)
+    except _UnitSyntaxError as exc:
+        raise _refuse(f"cannot parse quantity: {exc}", text, unit, where) from None
+    except Exception:  # pint's own parser on a well-formed expression: defensive
+        raise _refuse("cannot parse quantity", text, unit, where) from None
+    if source is None:
+        return magnitude
+    rule = _family_rule(unit, bases)
+    if rule is not None:
+        raise InputFileError(f"quantity {excerpt(text)} does not fit: {rule}", where,
+                             f"give a value in units of {unit}")
+    from pint import DimensionalityError
+
+    try:
+        factor = float(registry().Quantity(1.0, source).to(_unit(unit)).magnitude)
+    except DimensionalityError:
+        raise InputFileError(f"quantity {excerpt(text)} has units {source:~}, which cannot be "
+                             f"converted to {unit}", where,
+                             f"give a value in units of {unit}") from None
+    except Exception as exc:  # offset units in products and the like
+        raise _refuse(f"cannot parse quantity ({type(exc).__name__})", text, unit, where) \
+            from None
+    return magnitude * factor
 
 
 def to_si(value: object, unit: str, where: str = "") -> float:
@@ -73,9 +309,10 @@ def to_si(value: object, unit: str, where: str = "") -> float:
     ----------
     value : float, int or str
         A plain number (taken to be in ``unit`` already) or a quantity string
-        such as ``"0.102 N*m/deg"``.
+        such as ``"0.102 N*m/deg"`` (module docstring for the grammar).
     unit : str
-        Pint unit expression the result is expressed in, e.g. ``"N*m/rad"``.
+        Pint unit expression the result is expressed in, e.g. ``"N*m/rad"``;
+        ``"USD"`` for costs (plain numbers only).
     where : str
         Location used in error messages (file and key).
 
@@ -87,28 +324,25 @@ def to_si(value: object, unit: str, where: str = "") -> float:
     Raises
     ------
     InputFileError
-        If the string does not parse, has the wrong dimension or is not finite.
+        If the string breaks the grammar, names an unknown unit, has the wrong
+        dimension or is not finite.  The message quotes at most a short excerpt.
     """
     if isinstance(value, bool):
         raise InputFileError(f"expected a number or quantity string, got {value!r}", where,
                              f"give a number in {unit} or a string like '1.0 {unit}'")
-    if isinstance(value, int | float):
-        out = float(value)
+    if isinstance(value, int):
+        try:
+            out = float(value)
+        except OverflowError:
+            out = math.inf
+    elif isinstance(value, float):
+        out = value
     elif isinstance(value, str):
-        try:
-            q = registry().Quantity(value.strip())
-        except Exception as exc:  # pint raises several unrelated types
-            raise InputFileError(f"cannot parse quantity {value!r} ({type(exc).__name__})", where,
-                                 f"write it like '0.102 N*m/deg'; the key's unit is {unit}") from None
-        try:
-            out = float(q.to(_unit(unit)).magnitude)
-        except pint.DimensionalityError:
-            raise InputFileError(f"quantity {value!r} has units {q.units:~}, which cannot be "
-                                 f"converted to {unit}", where,
-                                 f"give a value in units of {unit}") from None
+        out = _quantity(value, unit, where)
     else:
-        raise InputFileError(f"expected a number or quantity string, got {value!r}", where,
-                             f"give a number in {unit}")
+        raise InputFileError(f"expected a number or quantity string, got {excerpt(value)}",
+                             where, f"give a number in {unit}")
     if not math.isfinite(out):
-        raise InputFileError(f"value must be finite, got {value!r}", where, None)
+        raise InputFileError(f"value must be finite, got {excerpt(value)}", where,
+                             f"give a finite number in {unit}")
     return out

@@ -198,7 +198,8 @@ class TestYamlValidation:
         ("resistance_ohm", "0", "resistance_ohm must be > 0.0, got 0"),
         ("resistance_ohm", ".nan", "resistance_ohm must be a finite number, got nan"),
         ("peak_torque_nm", ".inf", "peak_torque_nm must be a finite number"),
-        ("peak_torque_nm", "abc", "peak_torque_nm must be a number, got 'abc'"),
+        ("peak_torque_nm", "abc", "peak_torque_nm must be a number or a quantity string such as "
+                                  "'1.5 N*m', got 'abc'"),
         ("peak_torque_nm", "[1, 2]", "peak_torque_nm must be a number, got [1, 2]"),
         ("peak_torque_nm", "true", "peak_torque_nm must be a number, got True"),
         ("peak_torque_nm", "'2 m'", "peak_torque_nm: quantity '2 m' has units m"),
@@ -421,7 +422,8 @@ class TestCsv:
 
     def test_bad_number_names_the_line(self, tmp_path):
         path = write(tmp_path, "motors.csv", MOTOR_CSV.replace("M2,4.0", "M2,four"))
-        assert load_error(path) == f"{path}: line 3 'M2': peak_torque_nm must be a number, got 'four'"
+        assert load_error(path) == (f"{path}: line 3 'M2': peak_torque_nm must be a number or a "
+                                    "quantity string such as '1.5 N*m', got 'four'")
 
     def test_bad_value_names_the_line(self, tmp_path):
         path = write(tmp_path, "motors.csv", MOTOR_CSV.replace("M2,4.0,0.05,0.2", "M2,4.0,0.05,-1"))

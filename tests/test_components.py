@@ -338,7 +338,7 @@ class TestSpringAndQuantities:
 
     @pytest.mark.parametrize("value, fragment", [
         ("2 m", "cannot be converted to N*m"),
-        ("lots", "must be a number, got 'lots'"),
+        ("lots", "must be a number or a quantity string such as '1.5 N*m/rad', got 'lots'"),
         (True, "must be a number, got True"),
         (float("nan"), "must be a finite number"),
         (float("inf"), "must be a finite number"),

@@ -140,18 +140,17 @@ def test_none_entries_are_ignored_and_absent_is_first():
     assert len(space) == 3
 
 
-def test_ids_with_plus_signs():
-    s = Spring(id="a+b", rate_nm_per_rad=1.0, mass_kg=0.0, cost_usd=0.0)
-    m = Motor(id="c", peak_torque_nm=1.0, torque_constant_nm_per_a=0.1, resistance_ohm=1.0,
-              mass_kg=1.0, cost_usd=1.0)
-    space = DesignSpace([s], [], [m])
-    assert space.index_of("a+b+c") == 2
-    assert space.design_at(space.index_of("a+b")).design_id == "a+b"
+def test_ids_with_plus_signs_are_refused_so_design_ids_cannot_collide():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="must be 1 to 64 letters"):
+        Spring(id="a+b", rate_nm_per_rad=1.0, mass_kg=0.0, cost_usd=0.0)
 
 
 def test_ambiguous_design_id():
+    # parts built without validation (model_construct) can still carry a '+'
     sa = Spring(id="a", rate_nm_per_rad=1.0, mass_kg=0.0, cost_usd=0.0)
-    sab = Spring(id="a+b", rate_nm_per_rad=2.0, mass_kg=0.0, cost_usd=0.0)
+    sab = Spring.model_construct(id="a+b", rate_nm_per_rad=2.0, mass_kg=0.0, cost_usd=0.0)
     b = brakes(1, prefix="b")[0].model_copy(update={"id": "b"})
     space = DesignSpace([sa, sab], [b], [])
     with pytest.raises(UsageError, match="ambiguous"):

@@ -34,12 +34,18 @@ from pydantic import Field, model_validator
 from .._validation import StrictModel
 from .base import Component, FiniteFloat, PositiveFloat
 
-__all__ = ["BrakeCurve", "MRBrake", "POLY5_DEGREE"]
+__all__ = ["BrakeCurve", "MRBrake", "POLY5_DEGREE", "MAX_CURRENT_A", "MAX_TORQUE_NM"]
 
 #: degree of the thesis's polynomial fits (6 coefficients, highest power first)
 POLY5_DEGREE = 5
 #: samples used to check that a poly5 fit is monotone over its range
 _MONOTONE_SAMPLES = 1025
+#: largest current of a curve, A
+MAX_CURRENT_A = 1e3
+#: largest torque of a curve, N·m
+MAX_TORQUE_NM = 1e4
+#: largest magnitude of a poly5 coefficient
+MAX_COEFFICIENT = 1e6
 
 
 def _readonly(values: tuple[float, ...]) -> np.ndarray:
@@ -61,10 +67,10 @@ class BrakeCurve(StrictModel):
     ----------
     current_a : sequence of float
         Coil currents, A: at least 2 points, strictly increasing, starting at
-        exactly 0 A.
+        exactly 0 A, at most 1000 A.
     torque_nm : sequence of float
         Brake torque magnitude at each current, N·m: same length, strictly
-        increasing and >= 0.  ``torque_nm[0]`` is the off-state drag.
+        increasing, from 0 to 1e4 N·m.  ``torque_nm[0]`` is the off-state drag.
     """
 
     current_a: tuple[FiniteFloat, ...] = Field(min_length=2)
@@ -85,6 +91,13 @@ class BrakeCurve(StrictModel):
                              f"{self.current_a[k]!r} follows {self.current_a[k - 1]!r}")
         if self.torque_nm[0] < 0.0:
             raise ValueError(f"torque_nm must be >= 0, got torque_nm[0] = {self.torque_nm[0]!r}")
+        for name, top, unit in (("current_a", MAX_CURRENT_A, "A"),
+                                ("torque_nm", MAX_TORQUE_NM, "N*m")):
+            values = getattr(self, name)
+            if values[-1] > top:
+                k = next(i for i, v in enumerate(values) if v > top)
+                raise ValueError(f"{name} must be at most {top:g} {unit}, got {name}[{k}] = "
+                                 f"{values[k]!r}")
         k = _first_non_increasing(self.torque_nm)
         if k is not None:
             raise ValueError(f"torque_nm must be strictly increasing, but torque_nm[{k}] = "
@@ -115,10 +128,10 @@ class MRBrake(Component):
     id : str
         Unique part name.
     coil_resistance_ohm : float
-        Coil resistance R, Ω (> 0); coil power is R·i².
+        Coil resistance R, Ω (1e-4 to 1e4); coil power is R·i².
     max_current_a : float
-        Largest coil current the part may be driven with, A (> 0, at most the
-        curve's last current).
+        Largest coil current the part may be driven with, A (1e-4 to 1000, at
+        most the curve's last current).
     curve : BrakeCurve or mapping
         ``{current_a: [...], torque_nm: [...]}``, see :class:`BrakeCurve`.
     mass_kg, cost_usd : float
@@ -127,11 +140,12 @@ class MRBrake(Component):
         Torque↔current map (module docstring).  Default ``"pwl"``.
     torque_from_current, current_from_torque : sequence of 6 float, optional
         Polynomial coefficients, highest power first: τ [N·m] of i [A], and
-        i [A] of τ [N·m].  Required with ``model: poly5``, refused otherwise.
+        i [A] of τ [N·m], each of magnitude at most 1e6.  Required with
+        ``model: poly5``, refused otherwise.
     response_time_s : float, optional
-        Torque response time constant, s (> 0); informative.
+        Torque response time constant, s (1e-6 to 10); informative.
     length_mm, diameter_mm : float, optional
-        Envelope, mm (> 0).
+        Envelope, mm (0.1 to 1e4).
     vendor, source, notes : str, optional
         Provenance.
     """
@@ -144,6 +158,14 @@ class MRBrake(Component):
         "response_time_s": "s",
         "length_mm": "mm",
         "diameter_mm": "mm",
+    }
+    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {
+        **Component.field_ranges,
+        "coil_resistance_ohm": (1e-4, 1e4),
+        "max_current_a": (1e-4, MAX_CURRENT_A),
+        "response_time_s": (1e-6, 10.0),
+        "length_mm": (0.1, 1e4),
+        "diameter_mm": (0.1, 1e4),
     }
 
     coil_resistance_ohm: PositiveFloat
@@ -178,6 +200,10 @@ class MRBrake(Component):
             if len(coef) != n_coef:
                 raise ValueError(f"{name} must have {n_coef} coefficients for model poly5 "
                                  f"(highest power first), got {len(coef)}")
+            big = [k for k, c in enumerate(coef) if abs(c) > MAX_COEFFICIENT]
+            if big:
+                raise ValueError(f"{name} coefficients must be at most {MAX_COEFFICIENT:g} in "
+                                 f"magnitude, got {name}[{big[0]}] = {coef[big[0]]!r}")
         if self.curve.torque_nm[0] != 0.0:
             raise ValueError("model poly5 reproduces the thesis fits, which assume no off-state "
                              f"torque, but curve.torque_nm[0] = {self.curve.torque_nm[0]!r} "

@@ -21,25 +21,25 @@ class Motor(Component):
     id : str
         Unique part name.
     peak_torque_nm : float
-        Peak torque T_peak, N·m (> 0); |τ_m| <= T_peak.
+        Peak torque T_peak, N·m (1e-4 to 1e4); |τ_m| <= T_peak.
     torque_constant_nm_per_a : float
-        Torque constant K_t, N·m/A (> 0).
+        Torque constant K_t, N·m/A (1e-4 to 100).
     resistance_ohm : float
-        Winding (terminal) resistance R, Ω (> 0); copper power is R·i².
+        Winding (terminal) resistance R, Ω (1e-4 to 1e4); copper power is R·i².
     mass_kg, cost_usd : float
         Mass, kg, and unit cost, USD (>= 0).
     continuous_torque_nm : float, optional
         Continuous (thermal) torque, N·m (> 0, <= peak); a limit on the RMS
         torque over a trace.
     voltage_v : float, optional
-        Supply voltage V, V (> 0); with a back-EMF constant it bounds
+        Supply voltage V, V (0.01 to 1e4); with a back-EMF constant it bounds
         |R·i + K_e·ω| <= V.
     back_emf_v_s_per_rad : float, optional
-        Back-EMF constant K_e, V·s/rad (> 0).
+        Back-EMF constant K_e, V·s/rad (1e-4 to 100).
     rotor_inertia_kg_m2 : float, optional
-        Rotor inertia, kg·m² (>= 0).
+        Rotor inertia, kg·m² (0, or 1e-12 to 10).
     length_mm, diameter_mm : float, optional
-        Envelope, mm (> 0).
+        Envelope, mm (0.1 to 1e4).
     vendor, source, notes : str, optional
         Provenance.
     """
@@ -56,6 +56,18 @@ class Motor(Component):
         "rotor_inertia_kg_m2": "kg*m**2",
         "length_mm": "mm",
         "diameter_mm": "mm",
+    }
+    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {
+        **Component.field_ranges,
+        "peak_torque_nm": (1e-4, 1e4),
+        "torque_constant_nm_per_a": (1e-4, 1e2),
+        "resistance_ohm": (1e-4, 1e4),
+        "continuous_torque_nm": (1e-4, 1e4),
+        "voltage_v": (1e-2, 1e4),
+        "back_emf_v_s_per_rad": (1e-4, 1e2),
+        "rotor_inertia_kg_m2": (1e-12, 10.0),
+        "length_mm": (0.1, 1e4),
+        "diameter_mm": (0.1, 1e4),
     }
 
     peak_torque_nm: PositiveFloat

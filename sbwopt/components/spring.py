@@ -26,7 +26,8 @@ class Spring(Component):
     id : str
         Unique part name.
     rate_nm_per_rad : float or str
-        Torsional rate k, N·m/rad (> 0).  A quantity string such as
+        Torsional rate k, N·m/rad (1e-12 to 1e5; the low end admits the near-zero
+        rates an optimiser may return).  A quantity string such as
         ``"0.102 N*m/deg"`` is converted.
     mass_kg : float
         Mass, kg (>= 0).
@@ -39,6 +40,8 @@ class Spring(Component):
     kind: ClassVar[str] = "spring"
     field_units: ClassVar[dict[str, str]] = {**Component.field_units,
                                               "rate_nm_per_rad": "N*m/rad"}
+    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {**Component.field_ranges,
+                                                               "rate_nm_per_rad": (1e-12, 1e5)}
 
     rate_nm_per_rad: PositiveFloat
 

@@ -1,16 +1,49 @@
-"""Shared field helpers of the vehicle schemas: quantity strings, cross-check errors."""
+"""Shared field helpers of the vehicle schemas: quantity strings, physical ranges, cross-checks."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-from ..errors import InputFileError
-from ..units import SUFFIX_UNITS, to_si
+from pydantic_core import PydanticCustomError
 
-__all__ = ["unit_of_key", "convert_quantity", "CrossCheckError"]
+from .._validation import out_of_range
+from ..errors import InputFileError
+from ..units import SUFFIX_UNITS, parse_number, to_si
+
+__all__ = ["unit_of_key", "convert_quantity", "CrossCheckError", "VEHICLE_RANGES"]
 
 #: unit suffixes sorted longest first, so "nm_s_per_rad" wins over "rad"
 _SUFFIXES = sorted(SUFFIX_UNITS, key=len, reverse=True)
+
+#: key -> (lo, hi) in the key's unit: a positive value outside is refused.  Zero and
+#: negative values are left to each field's own rule (> 0, >= 0).  Ranges no real
+#: passenger car, truck or steering system is outside of.
+VEHICLE_RANGES: dict[str, tuple[float, float]] = {
+    "wheelbase_m": (0.5, 20.0),
+    "cg_to_front_axle_m": (0.05, 20.0),
+    "cg_to_rear_axle_m": (0.05, 20.0),
+    "mass_kg": (50.0, 1e5),
+    "yaw_inertia_kg_m2": (1.0, 1e7),
+    "handwheel_inertia_kg_m2": (1e-4, 10.0),
+    "road_wheel_inertia_kg_m2": (1e-4, 1e3),
+    "cornering_stiffness_front_n_per_rad": (1e2, 1e7),
+    "cornering_stiffness_rear_n_per_rad": (1e2, 1e7),
+    "width_m": (0.3, 1e3),  # above 5 m the cross-check explains the unit
+    "steering_damping_low_nm_s_per_rad": (1e-3, 1e5),
+    "steering_damping_high_nm_s_per_rad": (1e-3, 1e5),
+    "steering_damping_low_speed_m_s": (0.1, 100.0),
+    "steering_damping_high_speed_m_s": (0.1, 100.0),
+    "relief_pressure_pa": (1e-9, 1e9),  # tiny values: the vanishing-assist limit
+    "piston_area_m2": (1e-6, 0.1),
+    "pinion_radius_m": (1e-4, 0.1),
+    "valve_saturation_torque_nm": (1e-2, 1e3),
+    "speed_gain_ref_m_s": (0.1, 100.0),
+}
+
+
+#: keys that are switches: only true or false
+_SWITCHES = frozenset({"enabled"})
 
 
 def unit_of_key(key: str) -> str | None:
@@ -22,21 +55,36 @@ def unit_of_key(key: str) -> str | None:
 
 
 def convert_quantity(value: Any, key: str) -> Any:
-    """Turn a quantity string into a float in the unit its key names; others pass through.
+    """A number or quantity string as a float in the unit its key names; others pass through.
+
+    A positive number outside the key's physical range (:data:`VEHICLE_RANGES`)
+    is refused.
 
     Raises
     ------
-    ValueError
-        If the string does not parse or has the wrong dimension (pydantic turns
-        it into a validation error located at ``key``).
+    ValueError, pydantic_core.PydanticCustomError
+        If the string does not parse, has the wrong dimension, or the value is
+        out of range (pydantic turns it into a validation error located at ``key``).
     """
+    unit = unit_of_key(key)
+    if key in _SWITCHES and not isinstance(value, bool):
+        # YAML 1.2: yes/no/on/off are words, not booleans; pydantic would read them as bools
+        raise PydanticCustomError("bool_type", "must be true or false")
     if isinstance(value, str):
-        unit = unit_of_key(key)
-        if unit is not None:
+        number = parse_number(value)
+        if number is not None:
+            value = number
+        elif unit is not None:
             try:
-                return to_si(value, unit, key)
+                value = to_si(value, unit, key)
             except InputFileError as exc:
                 raise ValueError(exc.what) from None
+    bounds = VEHICLE_RANGES.get(key)
+    if bounds is not None and isinstance(value, int | float) and not isinstance(value, bool):
+        number = float(value) if abs(value) < 1e308 else math.copysign(math.inf, value)
+        lo, hi = bounds
+        if number > 0.0 and not lo <= number <= hi:
+            raise out_of_range(value, lo, hi, unit or "")
     return value
 
 

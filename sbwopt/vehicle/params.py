@@ -4,7 +4,8 @@ Every field name carries its unit.  The defaults are the 1987 Honda Accord of
 the thesis (Table 2) plus the values the thesis omits (steering ratio 16, width
 1.694 m implied by Table 3; see ``docs/model.md``).  A vehicle YAML file
 overrides any of them; values are numbers in the key's unit or quantity
-strings (``mass_kg: "2800 lb"``).  The same defaults ship in
+strings (``mass_kg: "2800 lb"``), each within a physical range
+(:data:`~sbwopt.vehicle._fields.VEHICLE_RANGES`).  The same defaults ship in
 ``problems/vehicles/accord-1987.yaml`` and in this module, so the package works
 installed without the repository.
 """
@@ -17,7 +18,7 @@ from typing import Annotated, Any
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from .._io import load_yaml
-from .._validation import StrictModel, describe_validation_error
+from .._validation import StrictModel, describe_validation_error, excerpt, shorten
 from ..errors import InputFileError, VehicleError
 from ._fields import CrossCheckError, convert_quantity, unit_of_key
 from .assist import HydraulicAssist
@@ -200,6 +201,8 @@ def _validation_to_vehicle_error(exc: ValidationError, path: Path | str) -> Vehi
     unit = unit_of_key(str(loc[-1])) if loc else None
     if err.get("type") == "value_error" and unit:
         fix = f"give a number in {unit} or a quantity string such as '1.5 {unit}'"
+    elif err.get("type") == "out_of_range":
+        fix = "check the value and its unit"
     else:
         fix = "fix the value in the vehicle file; docs/model.md lists each parameter's range"
     return VehicleError(what, where, fix)
@@ -243,17 +246,17 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
     known = set(VehicleParams.model_fields)
     for key in data:
         if key not in known:
-            raise VehicleError(f"unknown key {key!r}", f"{path}: {key}",
+            raise VehicleError(f"unknown key {excerpt(key)}", f"{path}: {shorten(key)}",
                                "remove it or check its spelling; keys carry their unit, "
                                "e.g. mass_kg, wheelbase_m")
     assist = data.get("assist")
     if assist is not None and not isinstance(assist, dict):
-        raise VehicleError(f"assist must be a mapping of keys to values, got {assist!r}",
+        raise VehicleError(f"assist must be a mapping of keys to values, got {excerpt(assist)}",
                            f"{path}: assist", "write e.g. 'assist: {enabled: true}'")
     if isinstance(assist, dict):
         for key in assist:
             if key not in HydraulicAssist.model_fields:
-                raise VehicleError(f"unknown key {key!r}", f"{path}: assist.{key}",
+                raise VehicleError(f"unknown key {excerpt(key)}", f"{path}: assist.{shorten(key)}",
                                    "remove it or check its spelling; see docs/model.md")
     try:
         return VehicleParams(**data)
