@@ -9,6 +9,7 @@ immutable).
 from __future__ import annotations
 
 import math
+import re
 import reprlib
 from typing import Any
 
@@ -181,3 +182,13 @@ def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()
         if msg.startswith(lead):
             msg = msg[len(lead):]
     return f"{key}: {msg}" if key else msg
+
+
+#: a Dask scheduler address: tcp:// or tls://, a host, a port
+_SCHEDULER_ADDRESS = re.compile(r"^(tcp|tls)://[^\s/:]+:(\d{1,5})$")
+
+
+def is_scheduler_address(text: str) -> bool:
+    """Whether ``text`` is a Dask scheduler address ``tcp://host:port`` (or ``tls://``)."""
+    match = _SCHEDULER_ADDRESS.match(text)
+    return match is not None and 1 <= int(match.group(2)) <= 65535

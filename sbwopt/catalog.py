@@ -516,10 +516,10 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
             raise CatalogError(f"column {col_index + 1} has no name", hwhere,
                                "name every column or delete the empty one")
         if col not in known:
-            raise CatalogError(f"unknown column {col!r} for {plural}", hwhere,
+            raise CatalogError(f"unknown column {excerpt(col)} for {plural}", hwhere,
                                _did_you_mean(col, known, f"columns of {plural}"))
         if header.index(col) != col_index:
-            raise CatalogError(f"column {col!r} appears twice", hwhere, "keep one of them")
+            raise CatalogError(f"column {excerpt(col)} appears twice", hwhere, "keep one of them")
     entries: list[_Entry] = []
     for line, cells in rows[1:]:
         cells = [c.strip() for c in cells]

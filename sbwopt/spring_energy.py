@@ -313,9 +313,13 @@ def _prepare(traces: Sequence[Trace], weights: Sequence[float] | None, brake: MR
     return list(traces), w, pi, lo, hi
 
 
+#: rates below this (N·m/rad) are no spring: the spring model's floor
+_MIN_SPRING_RATE = 1e-12
+
+
 def _design(rate_nm_per_rad: float, brake: MRBrake | None, motor: Motor | None) -> Design:
     spring = None
-    if rate_nm_per_rad > 0:
+    if rate_nm_per_rad >= _MIN_SPRING_RATE:  # below the spring model's floor: no spring
         spring = Spring(id=f"rate-{rate_nm_per_rad:.9g}", rate_nm_per_rad=rate_nm_per_rad,
                         mass_kg=0.0, cost_usd=0.0)
     return Design(spring=spring, brake=brake, motor=motor)

@@ -41,7 +41,13 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from ._io import load_yaml
-from ._validation import StrictModel, _loc_str, describe_validation_error, excerpt
+from ._validation import (
+    StrictModel,
+    _loc_str,
+    describe_validation_error,
+    excerpt,
+    is_scheduler_address,
+)
 from .allocation import DEFAULT_PI_MAX_NM2
 from .catalog import Catalog, load_catalogs
 from .components import Motor, MRBrake, Spring
@@ -85,7 +91,6 @@ _MAX_LISTED = 20
 _ERR = "sbwopt_study"
 #: characters that make a problems/catalogs entry a glob
 _GLOB_CHARS = frozenset("*?[")
-_SCHEDULER = re.compile(r"^(tcp|tls)://[^\s/:]+:(\d{1,5})$")
 #: metric-name suffix -> pint unit of quantity strings in constraints (None: plain numbers)
 _METRIC_UNITS = {"nm2": "N**2*m**2", "j": "J", "nm": "N*m", "a": "A", "w": "W",
                  "pct": "percent", "usd": None, "kg": "kg"}
@@ -523,8 +528,7 @@ class ExecutorConfig(StrictModel):
     def _address(cls, value: str | None) -> str | None:
         if value is None:
             return value
-        match = _SCHEDULER.match(value)
-        if match is None or not 1 <= int(match.group(2)) <= 65535:
+        if not is_scheduler_address(value):
             raise _invalid(f"must be a scheduler address tcp://host:port, got {excerpt(value)}",
                            fix="write it like tcp://10.0.0.5:8786")
         return value

@@ -75,7 +75,7 @@ def test_allocate_plain_output(capsys, root, trace_csv):
     (["--motor", "BN34-45EN-01LH"], "no catalogue was given"),
     (["--catalog", "{cat}", "--motor", "BN99"], "BN99"),
     (["--catalog", "{cat}"], "no part given"),
-    (["--spring-rate", "-3"], "--spring-rate must be a positive number, got '-3'"),
+    (["--spring-rate", "-3"], "--spring-rate must be a number >= 1e-12 N·m/rad, got '-3'"),
     (["--spring-rate", "3 m"], "--spring-rate"),
     (["--spring-rate", "3", "--pi-max", "1e-3"], "--pi-max applies to the optimal strategy"),
     (["--catalog", "{tmp}/none.yaml", "--motor", "x"], "none.yaml"),

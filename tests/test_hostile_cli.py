@@ -263,3 +263,13 @@ def test_a_huge_flag_value_is_quoted_only_as_an_excerpt(guarded_cli, tmp_path):
     line = res.assert_one_line_error("--seed", "(5001 characters)")
     assert len(line) < 300
     assert not (tmp_path / "t.csv").exists()
+
+
+@pytest.mark.parametrize("rate, words", [
+    ("1e-13", "must be a number >= 1e-12 N·m/rad"),   # below the spring model's floor
+    ("inf", "expected a number, then a unit"),
+    ("1_000", "unknown unit"),
+])
+def test_spring_rate_flag_outside_the_model(guarded_cli, hand_csv, rate, words):
+    res = guarded_cli(["allocate", hand_csv, "--spring-rate", rate, "--json"])
+    res.assert_one_line_error("--spring-rate", words)

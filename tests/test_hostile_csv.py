@@ -153,14 +153,6 @@ def test_permission_denied_trace(guarded_cli, tmp_path, monkeypatch):
                                                       "Permission denied")
 
 
-@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
-                    reason="root reads files whatever their mode")
-def test_unreadable_mode_trace(guarded_cli, tmp_path):
-    path = write(tmp_path, f"{HEADER}\n0,0,0\n0.01,0,1\n")
-    path.chmod(0)
-    allocate(guarded_cli, path).assert_one_line_error(f"{path}: cannot read the file")
-
-
 @pytest.mark.parametrize("content, line, fragment", [
     (f"{HEADER}\n0,0,0\n0.01,0.1,".encode() + b"\xff1\n0.02,0,0\n", 3, "not UTF-8"),
     (f"{HEADER}\n0,0".encode() + b"\x00,0\n0.01,0,1\n", 2, "NUL byte"),

@@ -16,6 +16,8 @@ __all__ = ["add_design_flags", "design_from_args", "parse_rate", "parse_spring_r
 
 #: largest spring rate a flag accepts, N·m/rad (175 N·m/deg: no handwheel spring is stiffer)
 MAX_RATE_NM_PER_RAD = 1e4
+#: smallest spring rate a flag accepts, N·m/rad (the spring model's own floor)
+MIN_RATE_NM_PER_RAD = 1e-12
 
 
 def _rule(lo: float | None, hi: float | None, lo_open: bool, unit: str) -> str:
@@ -79,16 +81,20 @@ def add_design_flags(p: argparse.ArgumentParser) -> None:
 
 def parse_rate(text: str, flag: str, allow_zero: bool = False) -> float:
     """A spring-rate flag in N·m/rad: a bare number is N·m/rad, else a quantity string."""
-    try:
-        k = float(text)
-    except ValueError:
+    from ..units import parse_number
+
+    k = parse_number(text)
+    if k is None:
         from ..units import to_si  # pint's registry takes a second to build: only when needed
 
         k = to_si(text, "N*m/rad", where=flag)
     shown = text if len(text) <= 40 else text[:37] + "..."
-    if not math.isfinite(k) or k < 0 or (k == 0 and not allow_zero):
-        rule = "a non-negative" if allow_zero else "a positive"
-        raise UsageError(f"{flag} must be {rule} number, got {shown!r}", flag,
+    if k == 0 and allow_zero:
+        return 0.0
+    if not math.isfinite(k) or k < MIN_RATE_NM_PER_RAD:
+        rule = "0 or a number >= " if allow_zero else "a number >= "
+        raise UsageError(f"{flag} must be {rule}{MIN_RATE_NM_PER_RAD:g} N·m/rad, got {shown!r}",
+                         flag,
                          "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'")
     if k > MAX_RATE_NM_PER_RAD:
         raise UsageError(f"{flag} must be at most {MAX_RATE_NM_PER_RAD:g} N·m/rad (no handwheel "

@@ -18,7 +18,6 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
-import re
 import signal
 import sys
 import threading
@@ -29,6 +28,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from .._validation import is_scheduler_address
 from ..errors import SbwoptError, UsageError
 from ..trace import Trace
 from .evaluate import AllocationSpec, evaluate_group
@@ -36,7 +36,6 @@ from .evaluate import AllocationSpec, evaluate_group
 __all__ = ["GroupTask", "make_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor",
            "check_scheduler_address", "NO_WORKER_WAIT_S"]
 
-_SCHEDULER = re.compile(r"^(tcp|tls)://[^\s/:]+:(\d{1,5})$")
 #: seconds a Dask run waits with no worker in the cluster before it gives up
 NO_WORKER_WAIT_S = 30.0
 #: seconds between checks of the cluster while waiting for results
@@ -55,8 +54,7 @@ def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
         Otherwise, quoting at most 60 characters of it.
     """
     text = str(address)
-    match = _SCHEDULER.match(text)
-    if match is None or not 1 <= int(match.group(2)) <= 65535:
+    if not is_scheduler_address(text):
         raise UsageError(f"must be a scheduler address tcp://host:port, got {text[:60]!r}",
                          where, "write it like tcp://10.0.0.5:8786")
     return text
