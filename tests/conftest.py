@@ -30,6 +30,15 @@ def simple_parts():
     return spring, brake, motor
 
 
+@pytest.fixture
+def hand_csv(tmp_path):
+    """θ = 1, 2, −1 rad, τ = 1, 3, −2 N·m: least squares k = 9/6 = 1.5 N·m/rad."""
+    p = tmp_path / "hand.csv"
+    p.write_text("time_s,steer_angle_rad,steer_rate_rad_s,torque_nm\n"
+                 "0.0,1.0,0.0,1.0\n0.1,2.0,0.0,3.0\n0.2,-1.0,0.0,-2.0\n")
+    return p
+
+
 def make_trace(theta, omega, tau, dt=0.1):
     """A trace from explicit angle, rate and torque samples."""
     from sbwopt.trace import Trace

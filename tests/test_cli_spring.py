@@ -22,15 +22,6 @@ def run(capsys, *argv):
     return code, out, err
 
 
-@pytest.fixture
-def hand_csv(tmp_path):
-    """θ = 1, 2, −1 rad, τ = 1, 3, −2 N·m: least squares k = 9/6 = 1.5 N·m/rad."""
-    p = tmp_path / "hand.csv"
-    p.write_text("time_s,steer_angle_rad,steer_rate_rad_s,torque_nm\n"
-                 "0.0,1.0,0.0,1.0\n0.1,2.0,0.0,3.0\n0.2,-1.0,0.0,-2.0\n")
-    return p
-
-
 @pytest.fixture(scope="module")
 def thesis_cut(tmp_path_factory):
     """The lane change of a 48 km/h thesis run, decimated to 300 samples."""
