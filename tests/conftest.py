@@ -58,10 +58,15 @@ class CliOutcome:
         self.err = err
         self.peak_bytes = peak_bytes
 
-    def assert_one_line_error(self, *fragments: str) -> str:
-        """Exit 2 with exactly one ``error:`` line on stderr containing every fragment."""
+    def assert_one_line_error(self, *fragments: str, max_peak_bytes: int = 256 * 2**20) -> str:
+        """Exit 2 with exactly one ``error:`` line on stderr containing every fragment.
+
+        The call's peak Python allocation must also stay below ``max_peak_bytes``
+        (256 MiB by default: a small hostile file must not blow up in memory).
+        """
         lines = [ln for ln in self.err.splitlines() if ln.strip()]
         assert self.status == 2, (self.status, self.err[-2000:])
+        assert self.peak_bytes < max_peak_bytes, (self.peak_bytes, self.err[-2000:])
         assert len(lines) == 1, self.err[-2000:]
         assert lines[0].startswith("error: "), lines[0]
         assert "Traceback" not in self.err
