@@ -4,7 +4,7 @@ The design space is springs × brakes × motors (each with its "none" option), o
 4 problems of 2,000 samples (the assisted thesis Accord driven open loop at
 48/64/97 km/h by band-limited random handwheel angles, 100 Hz, 20 s).  The
 catalogue is synthetic: rates, curves and motor constants spread over the
-ranges of the thesis's and parts-data's parts (benchmark data, not parts).
+ranges of the thesis's and the real-parts catalogue's parts (benchmark data, not parts).
 
     python benchmarks/bench_search.py                      # the targets: ~3,000 designs
     python benchmarks/bench_search.py --scaling            # 10^3 .. 10^5 designs, heuristic

@@ -5,15 +5,15 @@
 #
 #   sbwopt catalog check catalogs/thesis.yaml catalogs/real-parts.yaml catalogs/real-motors.csv
 #
-# Brake values are those of /work/shared/reference/parts-data.md (datasheet values with their
-# sources).  Magnetic-particle (powder) brakes are not MR brakes, but they are dissipative and
+# Brake values are the manufacturers' public datasheet values (each entry's source names the
+# datasheet).  Magnetic-particle (powder) brakes are not MR brakes, but they are dissipative and
 # their torque is set by the coil current, so sbwopt's brake model (passivity, coil power R*i^2)
 # applies to them unchanged.  The sources give only a rated point (or a graph), so every curve
 # here is a straight line from (0 A, off-state drag) to (rated current, rated torque): an
 # assumption, stated in each entry's notes.
 # Left out: LORD Tactile Feedback Device 5 / 12 N*m (only the two rated torques are public; the
 # thesis's 5 N*m LORD RD-2069-01 is in catalogs/thesis.yaml).
-# parts-data.md gives no prices: every cost_usd is an estimate, and so is every spring's mass.
+# The datasheets give no prices: every cost_usd is an estimate, and so is every spring's mass.
 
 brakes:
   - id: maxcess-GBA-24V
@@ -160,7 +160,7 @@ brakes:
       modelled); shaft 15 mm. cost is an estimate (no prices in the sources): single-unit price
       class of an import powder brake of this size, about USD 180, not a quote.
 
-# Generic torsion springs: NOT catalogue parts.  parts-data.md lists no spring datasheet, so this
+# Generic torsion springs: NOT catalogue parts.  no spring datasheet was used, so this
 # is a series of design rates for the search to choose from, bracketing the thesis's regression
 # rates (Table 4: 0.102, 0.129, 0.280 N*m/deg at 48, 64, 97 km/h).  mass_kg is the steel wire of
 # a helical torsion spring of that rate sized for a 1000 MPa bending stress at 180 deg wind-up

@@ -1,5 +1,5 @@
-# The parts of the thesis (Bachmeyer, NCSU; /work/shared/000_1358338ee1ba7dcf.txt),
-# DESIGN.md s5.  Units are in the key names; the spring rate is a quantity string.
+# The parts of the thesis (P. Bachmeyer, Simulation-Based Design Strategies for Component
+# Optimization in Steer-by-Wire Applications, NCSU).  Units are in the key names; the spring rate is a quantity string.
 # Sources: Table 5 (spring), Table 6 and the appendix function master_mrbrake (brake),
 # Table 7 and the appendix code (motors).  See docs/catalogs.md.
 

@@ -68,7 +68,7 @@ class InputFileError(SbwoptError):
 
 
 class TraceError(InputFileError):
-    """A demand trace (CSV) that breaks the trace format of DESIGN.md s4."""
+    """A demand trace (CSV) that breaks the trace format (docs/traces.md)."""
 
 
 class CatalogError(InputFileError):

@@ -1,4 +1,4 @@
-"""Metrics of an allocation (DESIGN.md s6): per trace, then aggregated.
+"""Metrics of an allocation (docs/allocation.md): per trace, then aggregated.
 
 Given τ_s, τ_b, τ_m on n samples of step Δt and τ_sbw = τ_s + τ_b + τ_m:
 
@@ -30,7 +30,7 @@ ON_CURRENT_A = 1e-6
 
 @dataclass(frozen=True)
 class Metrics:
-    """The metrics of DESIGN.md s6 for one trace or aggregated over several.
+    """The metrics of docs/allocation.md for one trace or aggregated over several.
 
     Every field carries its unit in its name.  Parts absent from the design
     contribute zeros.
@@ -160,7 +160,7 @@ def _weighted_mean(w: np.ndarray, vals: np.ndarray) -> float:
 
 
 def aggregate_metrics(items: Sequence[Metrics], weights: Sequence[float] | None = None) -> Metrics:
-    """Aggregate per-trace metrics over the traces of a study (DESIGN.md s6).
+    """Aggregate per-trace metrics over the traces of a study (docs/allocation.md).
 
     Energies, ``pi_nm2`` and ``*_on_pct`` are weighted means; peaks are maxima;
     ``rms_motor_torque_nm`` is the weighted root-mean-square of the per-trace

@@ -2,14 +2,14 @@
 
 The regression rate of :mod:`sbwopt.spring_fit` fits the spring to the torque;
 once a brake and a motor share the rest, the rate that matters is the one whose
-*optimal allocation* (DESIGN.md s7) needs the least electrical energy.  For a
+*optimal allocation* (docs/optimal.md) needs the least electrical energy.  For a
 rate k let E_j(k) be the energy of the optimal allocation of trace j with the
 spring torque k·θ (:func:`sbwopt.allocation.allocate_optimal`), +inf where the
 PI budget cannot be met.  This module minimises
 
     E(k) = Σ_j w̄_j·E_j(k),   w̄_j = w_j / Σ w,   k_min ≤ k ≤ k_max,
 
-the weighted mean over traces (the aggregation of DESIGN.md s6; with one trace
+the weighted mean over traces (the aggregation of docs/allocation.md; with one trace
 it is the trace's energy), in two steps.
 
 1. **One convex program** (:func:`solve_convex`, cvxpy + Clarabel).  Variables

@@ -1,4 +1,4 @@
-"""The study file (DESIGN.md s9): schema, path and glob resolution, loading.
+"""The study file (docs/study.md): schema, path and glob resolution, loading.
 
 A study names the demand (``problems``: trace files or globs, with optional
 weights), the parts to choose from (``catalogs`` and ``design_space``), how a
@@ -75,10 +75,10 @@ __all__ = [
 
 
 class StudyError(InputFileError):
-    """A study file that breaks the schema of DESIGN.md s9 or cannot be resolved."""
+    """A study file that breaks the study schema (docs/study.md) or cannot be resolved."""
 
 
-#: the objectives of the thesis study (DESIGN.md s9), for examples and templates
+#: the objectives of the thesis study (docs/study.md), for examples and templates
 DEFAULT_OBJECTIVES: tuple[str, ...] = ("cost_usd", "mass_kg", "energy_j", "pi_nm2")
 #: optuna samplers a study may name
 SAMPLERS: tuple[str, ...] = ("nsga2", "tpe", "random")
@@ -1047,7 +1047,7 @@ class Study:
 
 
 def load_study(path: str | Path) -> Study:
-    """Load, validate and resolve a study file (DESIGN.md s9).
+    """Load, validate and resolve a study file (docs/study.md).
 
     Parameters
     ----------

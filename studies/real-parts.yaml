@@ -2,8 +2,8 @@
 #
 # The 12 thesis runs (ISO 3888-1 double lane change at 48 and 64 km/h, highway lane change at
 # 97 km/h) against the thesis's own parts plus real motors and semi-active brakes from public
-# datasheets (catalogs/real-motors.csv, catalogs/real-parts.yaml; values and sources:
-# /work/shared/reference/parts-data.md) and a series of generic torsion-spring rates.  Every cost
+# datasheets (catalogs/real-motors.csv, catalogs/real-parts.yaml; each entry names its
+# datasheet in `source`) and a series of generic torsion-spring rates.  Every cost
 # in the real-parts catalogue is an estimate, and so are most motor masses (see each entry's
 # notes).  The constraint pi_nm2 <= 0.01 asks for the feel to within 0.1 N*m RMS; the optimal
 # allocation aims at 1e-3 N*m2 (0.03 N*m RMS) and is judged by its energy.  Motors must also keep

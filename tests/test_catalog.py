@@ -1,4 +1,4 @@
-"""Catalogue loading, validation messages and look-up (DESIGN.md s5)."""
+"""Catalogue loading, validation messages and look-up."""
 
 from __future__ import annotations
 

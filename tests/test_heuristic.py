@@ -1,4 +1,4 @@
-"""The thesis sign-of-power heuristic (DESIGN.md s7) on hand-computed traces."""
+"""The thesis sign-of-power heuristic on hand-computed traces."""
 
 from __future__ import annotations
 

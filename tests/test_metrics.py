@@ -1,4 +1,4 @@
-"""Metric definitions of DESIGN.md s6 checked on hand-computed cases."""
+"""Metric definitions (docs/allocation.md) checked on hand-computed cases."""
 
 from __future__ import annotations
 

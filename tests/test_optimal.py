@@ -1,4 +1,4 @@
-"""Optimal allocation (DESIGN.md s7): known answers, invariants, fast path against CasADi."""
+"""Optimal allocation: known answers, invariants, fast path against CasADi."""
 
 from __future__ import annotations
 

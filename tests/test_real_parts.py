@@ -1,8 +1,8 @@
 """The real-parts catalogue (catalogs/real-motors.csv, catalogs/real-parts.yaml) and its study.
 
-The values are those of /work/shared/reference/parts-data.md; the spot checks below compare a
-few of them with that file, and the self-checks (stall torque = K_t·V/R, K_e = 60/(2π·K_v))
-catch a mistyped digit the way parts-data.md's own notes check the datasheets.
+The values are the manufacturers' datasheet values; the spot checks below compare a few of
+them with the datasheets, and the self-checks (stall torque = K_t·V/R, K_e = 60/(2π·K_v))
+catch a mistyped digit.
 """
 
 from __future__ import annotations
@@ -24,17 +24,17 @@ STUDY = ROOT / "studies" / "real-parts.yaml"
 
 OZ_IN = 0.00706155  # N·m per oz-in
 
-#: motors whose mass parts-data.md does not give (the catalogue estimates it)
+#: motors whose mass the datasheets do not give (the catalogue estimates it)
 MASS_ESTIMATED = {
     "maxon-651607", "maxon-651609", "maxon-651606", "maxon-651608", "maxon-397798",
     "maxon-323772", "maxon-244879", "faulhaber-4221G018BXTH", "faulhaber-4221G024BXTH",
     "faulhaber-4221G048BXTH", "magmotor-C33-E-300FX", "magmotor-C33-D-400FX",
     "magmotor-C40-A-400FX",
 }
-#: motors with values seen only second-hand (parts-data.md "(2nd)")
+#: motors with values seen only second-hand (a secondary transcription of the datasheet)
 SECOND_HAND = {"maxon-323772", "maxon-244879", "faulhaber-4221G018BXTH",
                "faulhaber-4221G024BXTH", "faulhaber-4221G048BXTH", "tmotor-AK80-6-output"}
-#: speed constants K_v (rpm/V) of parts-data.md, for the K_e check
+#: speed constants K_v (rpm/V) of the datasheets, for the K_e check
 SPEED_CONSTANT_RPM_PER_V = {
     "maxon-651607": 324, "maxon-651609": 265, "maxon-651606": 171, "maxon-651608": 121,
     "maxon-397798": 135, "maxon-323772": 135, "maxon-244879": 44.0,
@@ -196,7 +196,7 @@ def _passive_residual_rms(trace, spring, brake) -> float:
     """RMS of the demand the spring and a passive brake cannot supply, N·m (brake at its best).
 
     Per sample, e = τ_req − k·θ; the brake torque is s·m with m in [drag, T_b] and s = sign(ω)
-    while the wheel turns, and m in [0, T_b] with the sign of e at standstill (DESIGN.md s5).
+    while the wheel turns, and m in [0, T_b] with the sign of e at standstill (docs/catalogs.md).
     The residual r* = e − s·clip(s·e, m_lo, T_b) is the least |e − τ_b| per sample.
     """
     theta = np.asarray(trace.steer_angle_rad, float)

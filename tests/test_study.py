@@ -1,4 +1,4 @@
-"""The study file (DESIGN.md s9): schema, resolution, and one message per mistake."""
+"""The study file: schema, resolution, and one message per mistake."""
 
 from __future__ import annotations
 

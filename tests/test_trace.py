@@ -1,4 +1,4 @@
-"""Trace loading, validation, derived rate and saving (DESIGN.md s4)."""
+"""Trace loading, validation, derived rate and saving."""
 
 from __future__ import annotations
 

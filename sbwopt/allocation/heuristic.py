@@ -1,4 +1,4 @@
-"""The thesis's sign-of-power heuristic (thesis Figure 33 and appendix code; DESIGN.md s7).
+"""The thesis's sign-of-power heuristic (thesis Figure 33 and appendix code).
 
 Per sample, with τ_aug = τ_req − k·θ and P = τ_aug·ω:
 

@@ -1,4 +1,4 @@
-"""Optimal allocation (DESIGN.md s7): least electrical energy within a PI budget.
+"""Optimal allocation: least electrical energy within a PI budget.
 
 :func:`allocate_optimal` builds the :class:`~sbwopt.allocation.problem.AllocationProblem`
 and solves it with the separable fast path where no constraint couples the

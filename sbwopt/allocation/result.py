@@ -17,7 +17,7 @@ __all__ = ["AllocationResult", "TIMESERIES_COLUMNS", "NON_FINITE"]
 #: status of an allocation whose torques, currents or metrics are not all finite numbers
 NON_FINITE = "non_finite"
 
-#: columns of ``sbwopt allocate --timeseries`` (DESIGN.md s10)
+#: columns of ``sbwopt allocate --timeseries`` (docs/traces.md, allocation output)
 TIMESERIES_COLUMNS = ("time_s", "torque_nm", "spring_torque_nm", "brake_torque_nm",
                       "motor_torque_nm", "brake_current_a", "motor_current_a", "sbw_torque_nm")
 
@@ -53,7 +53,7 @@ class AllocationResult:
     info : dict
         Solver details (method, iterations, multiplier or relaxation gap).
     metrics : Metrics
-        DESIGN.md s6 metrics of this allocation.
+        The metrics of this allocation (docs/allocation.md).
     """
 
     design: Design
@@ -111,7 +111,7 @@ class AllocationResult:
         return r * self.motor_current_a**2
 
     def to_pandas(self) -> pd.DataFrame:
-        """The time series with the ``--timeseries`` columns of DESIGN.md s10."""
+        """The time series with the ``--timeseries`` columns."""
         return pd.DataFrame({
             "time_s": np.asarray(self.trace.time_s),
             "torque_nm": np.asarray(self.trace.torque_nm),

@@ -1,4 +1,4 @@
-"""Component models of a handwheel feedback actuator (DESIGN.md s5).
+"""Component models of a handwheel feedback actuator (docs/catalogs.md).
 
 * :class:`Spring` — passive torsion spring, τ_s = k·θ.
 * :class:`MRBrake` — semi-active MR brake with a torque–current curve

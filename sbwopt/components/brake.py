@@ -1,8 +1,8 @@
-"""Semi-active magnetorheological (MR) brake (DESIGN.md s5).
+"""Semi-active magnetorheological (MR) brake.
 
 The brake can only dissipate.  Its torque magnitude is set by the coil current
 through a measured torque–current curve; the sign of its torque always opposes
-the handwheel motion.  Passivity, as DESIGN.md s5 states it:
+the handwheel motion.  Passivity (docs/catalogs.md):
 
 * τ_b·ω ≥ 0 and |τ_b| ≤ T_b, with T_b the curve torque at ``max_current_a``;
 * when ω ≠ 0 the brake also drags at least the off-state torque (the curve

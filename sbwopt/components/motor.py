@@ -1,4 +1,4 @@
-"""Active motor: τ_m = K_t·i, copper power R·i² (DESIGN.md s5)."""
+"""Active motor: τ_m = K_t·i, copper power R·i²."""
 
 from __future__ import annotations
 

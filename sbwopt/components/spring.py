@@ -1,4 +1,4 @@
-"""Passive torsion spring: τ_s = k·θ (DESIGN.md s5)."""
+"""Passive torsion spring: τ_s = k·θ."""
 
 from __future__ import annotations
 

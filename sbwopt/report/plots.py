@@ -1,4 +1,4 @@
-"""Figures of the ``sbwopt pareto`` report (DESIGN.md s9).
+"""Figures of the ``sbwopt pareto`` report.
 
 Four figures, each built on a :class:`matplotlib.figure.Figure` with the Agg
 canvas (no pyplot, no global backend switch) and turned into PNG bytes by

@@ -1,4 +1,4 @@
-"""The report of ``sbwopt pareto`` (DESIGN.md s9): ``report.html`` plus the PNGs.
+"""The report of ``sbwopt pareto``: ``report.html`` plus the PNGs.
 
 :func:`build_report` is the entry point the search calls once the designs are
 evaluated and the front is known.  It draws the four figures

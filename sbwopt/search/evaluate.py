@@ -1,4 +1,4 @@
-"""Evaluate designs on every problem of a study and aggregate (DESIGN.md s6, s8).
+"""Evaluate designs on every problem of a study and aggregate (docs/allocation.md, docs/study.md).
 
 Designs are evaluated in groups that share a spring and a brake, because much
 of the work is the same for every motor of a group:
@@ -60,7 +60,7 @@ class DesignEvaluation:
     spring_rate_nm_per_rad : float
         Spring rate (0 without a spring).
     metrics : dict
-        Aggregated DESIGN.md s6 metrics, ``{name: float}``.
+        Aggregated metrics (docs/allocation.md), ``{name: float}``.
     rated : bool
         Every part within its ratings on every problem.
     pi_budget_met : bool or None

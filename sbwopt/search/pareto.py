@@ -3,7 +3,7 @@
 :func:`non_dominated` marks the rows of an objective table that no other
 feasible row dominates: row ``a`` dominates row ``b`` when ``a <= b`` in every
 column and ``a < b`` in at least one.  Equal rows do not dominate each other,
-so ties are all kept (DESIGN.md s8).  :func:`hypervolume` measures a front
+so ties are all kept.  :func:`hypervolume` measures a front
 against a reference point, to compare an optuna front with the exact one.
 """
 

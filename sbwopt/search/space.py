@@ -1,7 +1,7 @@
 """The design space of a catalogue search: every (spring, brake, motor) choice.
 
 Each kind offers "absent" plus its parts, and a design takes one option of
-each kind; the empty design (nothing at all) is excluded (DESIGN.md s8).  The
+each kind; the empty design (nothing at all) is excluded.  The
 designs are numbered 0..len-1 in a fixed order: spring-major, then brake, then
 motor, the absent option first in each.  Because the empty design is the very
 first combination, design ``i`` is combination ``i + 1`` of the full product,
