@@ -109,6 +109,9 @@ class ExactEnergy:
         PI per trace, N·m².
     pi_budget_met : tuple of bool
         Whether each trace met the budget.
+    methods : tuple of str
+        The allocation method each trace's allocation was computed by
+        (``"fast"`` or ``"casadi"``).
     """
 
     rate_nm_per_rad: float
@@ -116,6 +119,7 @@ class ExactEnergy:
     trace_energy_j: tuple[float, ...]
     pi_nm2: tuple[float, ...]
     pi_budget_met: tuple[bool, ...]
+    methods: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -196,7 +200,8 @@ class EnergySpring:
     brake_id, motor_id : str or None
         The parts.
     method : str
-        Allocation method of the exact evaluations (``"fast"`` or ``"casadi"``).
+        Allocation method of the returned rate's exact allocations: ``"fast"``,
+        ``"casadi"``, or ``"fast+casadi"`` where the traces needed both.
     traces : tuple of str
         Trace names.
     """
@@ -375,7 +380,8 @@ def exact_energy(rate_nm_per_rad: float, traces: Sequence[Trace], brake: MRBrake
     weights : sequence of float, optional
         Per-trace weights (normalised to sum 1).
     method : {"auto", "fast", "casadi"}
-        Allocation method (``auto``: fast unless the motor has an RMS limit).
+        Allocation method (as :func:`sbwopt.allocation.allocate_optimal`: ``auto``
+        takes the exact fast path, the NLP only where that cannot settle the problem).
 
     Returns
     -------
@@ -402,7 +408,8 @@ def _exact(k: float, traces, w, brake, motor, pi, method) -> ExactEnergy:
     met = tuple(bool(r.pi_budget_met) and _solved(r.status) for r in res)
     energy = float(np.dot(w, e_tr)) if all(met) and np.isfinite(e_tr).all() else float("inf")
     return ExactEnergy(rate_nm_per_rad=k, energy_j=energy, trace_energy_j=e_tr,
-                       pi_nm2=tuple(float(r.metrics.pi_nm2) for r in res), pi_budget_met=met)
+                       pi_nm2=tuple(float(r.metrics.pi_nm2) for r in res), pi_budget_met=met,
+                       methods=tuple(str(r.info.get("method", "")) for r in res))
 
 
 # ----------------------------------------------------------------------------- convex program
@@ -643,8 +650,6 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
 
     traces, wt, pi, lo, hi = _prepare(traces, weights, brake, motor, pi_max_nm2,
                                       min_rate_nm_per_rad, max_rate_nm_per_rad)
-    coupled = motor is not None and motor.continuous_torque_nm is not None
-    method = "casadi" if coupled else "fast"
     cache: dict[float, ExactEnergy] = {}
 
     def energy(k: float) -> ExactEnergy:
@@ -725,4 +730,5 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
         min_rate_nm_per_rad=None if min_rate_nm_per_rad is None else lo,
         max_rate_nm_per_rad=None if not np.isfinite(hi) else hi, bound_active=bound,
         brake_id=None if brake is None else brake.id, motor_id=None if motor is None else motor.id,
-        method=method, traces=tuple(t.name for t in traces))
+        method="+".join(m for m in ("fast", "casadi") if m in best.methods),
+        traces=tuple(t.name for t in traces))

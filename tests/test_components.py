@@ -171,21 +171,26 @@ class TestConformance:
             assert not hasattr(component, "copper_power_w")
 
     @pytest.mark.parametrize("shape", [(), (1,), (7,), (3, 4)])
-    def test_vectorised_shapes(self, component, shape):
-        x = np.full(shape, 0.3)
+    def test_vectorised_maps_equal_the_scalar_maps(self, component, shape):
+        """Each map applied to an array gives, element by element, its value at each scalar."""
+        rng = np.random.default_rng(len(shape))
         if isinstance(component, MRBrake):
-            maps = [component.current_for_torque_a, component.torque_at_current_nm,
-                    component.coil_power_w]
+            maps = [(component.current_for_torque_a, component.max_torque_nm),
+                    (component.torque_at_current_nm, component.max_current_a),
+                    (component.coil_power_w, component.max_current_a)]
         elif isinstance(component, Motor):
-            maps = [component.current_a, component.copper_power_w]
+            maps = [(component.current_a, component.peak_torque_nm),
+                    (component.copper_power_w, 2.0)]
         else:
-            maps = [component.torque_nm]
-        for f in maps:
+            maps = [(component.torque_nm, 1.0)]
+        for f, top in maps:
+            x = rng.uniform(0.0, top, size=shape)
             out = f(x)
-            assert isinstance(out, np.ndarray) and out.shape == shape and out.dtype == float
-        # lists and scalars are accepted too
-        assert maps[0]([0.1, 0.2]).shape == (2,)
-        assert maps[0](0.1).shape == ()
+            assert isinstance(out, np.ndarray) and out.shape == np.shape(x) and out.dtype == float
+            scalar = np.array([float(f(float(v))) for v in np.ravel(x)]).reshape(np.shape(x))
+            np.testing.assert_array_equal(out, scalar)
+            # a list is read as the array it spells
+            np.testing.assert_array_equal(f(list(np.ravel(x))), np.ravel(scalar))
 
     def test_passivity_relevant_properties(self, component):
         if isinstance(component, MRBrake):

@@ -211,8 +211,9 @@ def test_rms_limit_binds_in_the_program(traces, parts):
     res = energy_optimal_spring(short, parts["convex"], rms_motor, 1e-2, refine=False)
     assert max(res.convex.rms_motor_torque_nm) == pytest.approx(limit, rel=1e-6)
     assert res.convex.energy_j > free.energy_j                 # the rating costs energy
-    assert res.method == "casadi"
-    # the exact (CasADi) allocation at k_c costs what the program says (IPOPT tol 1e-10)
+    # the fast path holds an RMS limit within reach by its second multiplier: no NLP needed
+    assert res.method == "fast"
+    # the exact allocation at k_c costs what the program says (IPOPT tol 1e-10)
     assert res.convex_exact_energy_j == pytest.approx(res.convex.energy_j, rel=1e-6)
 
 

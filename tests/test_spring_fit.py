@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -95,13 +97,20 @@ def test_thesis_48kph_regression(root):
     assert fit.n_samples == sum(t.n for t in traces)
 
 
-def test_to_dict_keys():
-    d = fit_spring([tr([1.0, 2.0], [1.0, 2.0])], over_weight=2.0, min_rate_nm_per_rad=0.0).to_dict()
-    for key in ("rate_nm_per_rad", "rate_nm_per_deg", "status", "over_weight",
-                "min_rate_nm_per_rad", "max_rate_nm_per_rad", "bound_active", "objective_nm2",
-                "rms_residual_nm", "max_abs_residual_nm", "over_torque_pct", "n_samples"):
-        assert key in d, key
+def test_to_dict_holds_the_fit():
+    # θ = τ: k = 1 N·m/rad exactly, zero residual, no over-torque; the bound 0 is inactive
+    fit = fit_spring([tr([1.0, 2.0], [1.0, 2.0])], over_weight=2.0, min_rate_nm_per_rad=0.0)
+    d = fit.to_dict()
+    assert d["rate_nm_per_rad"] == pytest.approx(1.0, rel=1e-12)
+    assert d["rate_nm_per_deg"] == pytest.approx(np.pi / 180.0, rel=1e-12)
+    assert d["objective_nm2"] == pytest.approx(0.0, abs=1e-20)
+    assert d["rms_residual_nm"] == pytest.approx(0.0, abs=1e-10)
+    assert d["max_abs_residual_nm"] == pytest.approx(0.0, abs=1e-10)
+    assert d["over_torque_pct"] == 0.0 and d["n_samples"] == 2
+    assert d["over_weight"] == 2.0 and d["status"] == "optimal"
     assert d["min_rate_nm_per_rad"] == 0.0 and d["max_rate_nm_per_rad"] is None
+    assert d["bound_active"] is None
+    json.dumps(d)  # plain JSON types only
 
 
 # --------------------------------------------------------------------- bounds

@@ -322,8 +322,10 @@ def test_problem_entry_of_wrong_type(tree):
 def test_unknown_id_lists_close_ids(tree):
     fails(tree, "design_space: {motors: [M1, M3]}\n", where="design_space.motors[1]",
           what="unknown motor id 'M3'", fix="known motors in")
-    err = study_error(write_study(tree, "design_space: {motors: [M1, M3]}\n"))
-    assert err.fix.split(": ", 1)[1].startswith("M1, M2") or "M2" in err.fix
+    err = study_error(write_study(tree, "design_space: {motors: [M1, M22]}\n"))
+    listed = err.fix.split(": ", 1)[1].split(", ")
+    # every known motor is listed, the closest to the unknown id first
+    assert listed == ["M2", "M1"], err.fix
 
 
 def test_id_of_another_kind(tree):
