@@ -28,3 +28,10 @@ assist:                                    # hydraulic power assist (option; off
   boost_exponent: 3.5                      # calibrated to the thesis torques
   speed_gain_min: 1.0                      # 1: no speed-sensitive assist
   speed_gain_ref_m_s: 20.0
+# Steering friction (docs/model.md, "Steering friction and hysteresis"): off while every
+# *_friction_nm level is 0 (the default).  Uncomment to give the torque a realistic lag:
+# friction:
+#   column_friction_nm: 0.5                # column bearings and joints, felt directly (0.2-1)
+#   column_stiffness_nm_per_rad: 50        # Dahl pre-sliding stiffness: saturates within ~1 deg
+#   rack_friction_nm: 1.5                  # rack and gear at the handwheel, shared by the assist
+#   rack_stiffness_nm_per_rad: 50          #   (0.5-3 N*m: a few hundred N at the rack)

@@ -6,6 +6,7 @@
   open-loop simulation :func:`simulate_open_loop`.
 - :mod:`~sbwopt.vehicle.steering`: the handwheel torque of thesis eq. 11.
 - :mod:`~sbwopt.vehicle.assist`: the hydraulic power-assist option.
+- :mod:`~sbwopt.vehicle.friction`: the steering friction option (Dahl hysteresis).
 """
 
 from .assist import HydraulicAssist
@@ -22,11 +23,14 @@ from .bicycle import (
     state_space,
     steady_state,
 )
+from .friction import SteeringFriction, dahl_torque
 from .params import VehicleParams, default_vehicle, load_vehicle
 from .steering import TorqueBreakdown, handwheel_torque
 
 __all__ = [
     "HydraulicAssist",
+    "SteeringFriction",
+    "dahl_torque",
     "VehicleParams",
     "default_vehicle",
     "load_vehicle",

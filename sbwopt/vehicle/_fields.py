@@ -39,6 +39,11 @@ VEHICLE_RANGES: dict[str, tuple[float, float]] = {
     "pinion_radius_m": (1e-4, 0.1),
     "valve_saturation_torque_nm": (1e-2, 1e3),
     "speed_gain_ref_m_s": (0.1, 100.0),
+    # steering friction at the handwheel (docs/model.md: typical 0.2-1 and 0.5-3 N*m)
+    "column_friction_nm": (1e-3, 20.0),
+    "rack_friction_nm": (1e-3, 20.0),
+    "column_stiffness_nm_per_rad": (1.0, 1e5),
+    "rack_stiffness_nm_per_rad": (1.0, 1e5),
 }
 
 

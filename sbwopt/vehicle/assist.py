@@ -15,9 +15,10 @@ piston force adds the assist torque at the pinion.  Quasi-statically
     G(U) = G_min + (1 − G_min) · exp(−U / U_0)               (speed sensitivity)
 
 where T_load is the road-side load reflected to the handwheel (the road-wheel
-inertia, steering damping and aligning terms of eq. 11).  The assist acts on
-that load only; the handwheel inertia J_sw is on the driver's side of the
-torsion bar.  The driver's torque is ``J_sw·dω/dt + T_tb``.  The torsion-bar
+inertia, steering damping and aligning terms of eq. 11, plus the rack friction
+when the friction option is on).  The assist acts on that load only; the
+handwheel inertia J_sw and the column friction are on the driver's side of the
+torsion bar.  The driver's torque is ``J_sw·dω/dt + T_tb`` (+ column friction).  The torsion-bar
 twist (a few degrees) is neglected in the kinematics, so δ = g·θ_sw as in the
 reference model and the vehicle response does not depend on the assist.
 """

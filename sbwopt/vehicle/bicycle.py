@@ -403,6 +403,8 @@ def respond(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float) -
     ω and acceleration dω/dt that enter the torque are second-order finite
     differences of the sampled angle (:func:`sbwopt.trace.derive_rate`, applied
     twice), consistent with the ``steer_rate_rad_s`` of the trace.
+    The steering friction option follows the sampled angle itself from a
+    relaxed start; it changes the torque only.
 
     Parameters
     ----------
@@ -439,7 +441,7 @@ def respond(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float) -
     f_yr = ss.c_rear_force @ full
     omega = derive_rate(t, theta)
     omega_dot = derive_rate(t, omega)
-    torque = handwheel_torque(vehicle, u, omega, omega_dot, f_yf)
+    torque = handwheel_torque(vehicle, u, omega, omega_dot, f_yf, steer_angle_rad=theta)
     return BicycleResponse(
         time_s=t, steer_angle_rad=theta, steer_rate_rad_s=omega, steer_accel_rad_s2=omega_dot,
         speed_m_s=u, lateral_momentum_kg_m_s=p_v, yaw_momentum_kg_m2_s=p_j,

@@ -22,6 +22,7 @@ from .._validation import StrictModel, describe_validation_error, excerpt, short
 from ..errors import InputFileError, VehicleError
 from ._fields import CrossCheckError, convert_quantity, unit_of_key
 from .assist import HydraulicAssist
+from .friction import SteeringFriction
 
 __all__ = ["VehicleParams", "load_vehicle", "default_vehicle", "KPH", "kph_to_m_s",
            "WHEELBASE_TOL_M"]
@@ -80,6 +81,8 @@ class VehicleParams(StrictModel):
         linear in speed between them and held outside.
     assist : HydraulicAssist
         Hydraulic power-assist option (off by default).
+    friction : SteeringFriction
+        Column and rack friction option (all levels 0 by default: off).
     source, notes : str or None
         Free text.
     """
@@ -102,6 +105,7 @@ class VehicleParams(StrictModel):
     steering_damping_low_speed_m_s: _Positive = kph_to_m_s(64.0)
     steering_damping_high_speed_m_s: _Positive = kph_to_m_s(97.0)
     assist: HydraulicAssist = HydraulicAssist()
+    friction: SteeringFriction = SteeringFriction()
     source: str | None = None
     notes: str | None = None
 
@@ -177,6 +181,20 @@ class VehicleParams(StrictModel):
         data.update(overrides, enabled=enabled)
         return self.model_copy(update={"assist": HydraulicAssist(**data)})
 
+    def with_friction(self, **fields: float) -> VehicleParams:
+        """A copy with the steering friction re-tuned (validated like the vehicle file).
+
+        Parameters
+        ----------
+        **fields
+            Fields of :class:`~sbwopt.vehicle.friction.SteeringFriction` to change,
+            e.g. ``column_friction_nm=0.5, rack_friction_nm=1.5``; all levels 0
+            switch the friction off.
+        """
+        data = self.friction.model_dump()
+        data.update(fields)
+        return self.model_copy(update={"friction": SteeringFriction(**data)})
+
 
 def default_vehicle() -> VehicleParams:
     """The thesis vehicle (Table 2 + steering ratio 16, width 1.694 m), no assist."""
@@ -208,12 +226,19 @@ def _validation_to_vehicle_error(exc: ValidationError, path: Path | str) -> Vehi
     return VehicleError(what, where, fix)
 
 
+#: the option mappings of a vehicle file: key, schema, an example and a hint for messages
+_SECTIONS = (("assist", HydraulicAssist, "assist: {enabled: true}", "see docs/model.md"),
+             ("friction", SteeringFriction, "friction: {column_friction_nm: 0.5}",
+              "friction is on when column_friction_nm or rack_friction_nm is above 0; "
+              "see docs/model.md"))
+
+
 def load_vehicle(path: str | Path | None = None) -> VehicleParams:
     """Load a vehicle file; ``None`` gives the built-in defaults.
 
     The file is a YAML mapping of parameter names (the fields of
-    :class:`VehicleParams`) to numbers or quantity strings, with an optional
-    ``assist:`` mapping.  Keys not given keep their defaults.
+    :class:`VehicleParams`) to numbers or quantity strings, with optional
+    ``assist:`` and ``friction:`` mappings.  Keys not given keep their defaults.
 
     Parameters
     ----------
@@ -249,15 +274,16 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
             raise VehicleError(f"unknown key {excerpt(key)}", f"{path}: {shorten(key)}",
                                "remove it or check its spelling; keys carry their unit, "
                                "e.g. mass_kg, wheelbase_m")
-    assist = data.get("assist")
-    if assist is not None and not isinstance(assist, dict):
-        raise VehicleError(f"assist must be a mapping of keys to values, got {excerpt(assist)}",
-                           f"{path}: assist", "write e.g. 'assist: {enabled: true}'")
-    if isinstance(assist, dict):
-        for key in assist:
-            if key not in HydraulicAssist.model_fields:
-                raise VehicleError(f"unknown key {excerpt(key)}", f"{path}: assist.{shorten(key)}",
-                                   "remove it or check its spelling; see docs/model.md")
+    for section, schema, example, hint in _SECTIONS:
+        sub = data.get(section)
+        if sub is not None and not isinstance(sub, dict):
+            raise VehicleError(f"{section} must be a mapping of keys to values, got "
+                               f"{excerpt(sub)}", f"{path}: {section}", f"write e.g. '{example}'")
+        for key in sub or ():
+            if key not in schema.model_fields:
+                raise VehicleError(f"unknown key {excerpt(key)}",
+                                   f"{path}: {section}.{shorten(key)}",
+                                   f"remove it or check its spelling; {hint}")
     try:
         return VehicleParams(**data)
     except ValidationError as exc:
