@@ -23,8 +23,8 @@ def _umask() -> int:
 #: a message shows at most this many characters of a path (its end)
 _PATH_CHARS = 80
 
-#: what to do about a failed write, by errno
-_WRITE_FIXES = {
+#: what to do about a failed write, by ``OSError.errno`` (None when the error carries none)
+_WRITE_FIXES: dict[int | None, str] = {
     errno.ENOSPC: "free disk space or write to another disk",
     errno.EDQUOT: "free space within your quota or write elsewhere",
     errno.EISDIR: "give a file name, not a folder",

@@ -28,11 +28,14 @@ file's physical line (comments and blank lines counted).
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Hashable
+from typing import Any, cast
 
 import yaml
 from yaml.composer import Composer
 from yaml.constructor import ConstructorError, SafeConstructor
-from yaml.nodes import MappingNode, ScalarNode, SequenceNode
+from yaml.loader import SafeLoader
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
 from ._validation import excerpt
@@ -73,13 +76,14 @@ class _LimitError(yaml.MarkedYAMLError):
 
 
 if getattr(yaml, "__with_libyaml__", False):
-    from yaml.cyaml import CParser as _EventParser
+    from yaml._yaml import CParser as _EventParser
 else:  # pragma: no cover - pyyaml built without libyaml
     from yaml.parser import Parser
     from yaml.reader import Reader
     from yaml.scanner import Scanner
 
-    class _EventParser(Reader, Scanner, Parser):
+    # one name, two definitions: mypy cannot tell that only one branch runs
+    class _EventParser(Reader, Scanner, Parser):  # type: ignore[no-redef]
         """The pure-Python reader, scanner and parser: a stream of YAML events."""
 
         def __init__(self, stream):
@@ -98,7 +102,7 @@ class SbwoptLoader(Composer, _EventParser, SafeConstructor, Resolver):
 
     yaml_implicit_resolvers: dict = {}
 
-    def __init__(self, stream):
+    def __init__(self, stream: str) -> None:
         _EventParser.__init__(self, stream)
         Composer.__init__(self)
         SafeConstructor.__init__(self)
@@ -161,9 +165,9 @@ class SbwoptLoader(Composer, _EventParser, SafeConstructor, Resolver):
         return 1 + sum(self._sizes[id(k)] + self._sizes[id(v)] for k, v in node.value)
 
     # --------------------------------------------------------- constructing
-    def construct_mapping(self, node, deep=False):
+    def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Hashable, Any]:
         if isinstance(node, MappingNode):
-            first_line: dict = {}
+            first_line: dict[Hashable, int] = {}
             for key_node, _ in node.value:
                 key = self.construct_object(key_node, deep=True)
                 try:
@@ -209,11 +213,18 @@ def _refuse_tag(loader: SbwoptLoader, node) -> None:
                            node.start_mark)
 
 
+def _add_constructor(tag: str, constructor: Callable[[SbwoptLoader, Node], object]) -> None:
+    """Build the nodes tagged ``tag`` with ``constructor`` in :class:`SbwoptLoader`."""
+    # pyyaml's stubs accept only pyyaml's own loader classes as the constructor's first argument
+    SbwoptLoader.add_constructor(tag, cast("Callable[[SafeLoader, Node], object]", constructor))
+
+
 for _tag in ("timestamp", "binary", "omap", "pairs", "set"):
-    SbwoptLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _refuse_tag)
-SbwoptLoader.add_constructor("tag:yaml.org,2002:int", SbwoptLoader.construct_yaml_int)
-SbwoptLoader.add_constructor("tag:yaml.org,2002:float", SbwoptLoader.construct_yaml_float)
-SbwoptLoader.add_constructor("tag:yaml.org,2002:bool", SbwoptLoader.construct_yaml_bool)
+    _add_constructor(f"tag:yaml.org,2002:{_tag}", _refuse_tag)
+_add_constructor("tag:yaml.org,2002:int", SbwoptLoader.construct_yaml_int)
+_add_constructor("tag:yaml.org,2002:float", SbwoptLoader.construct_yaml_float)
+_add_constructor("tag:yaml.org,2002:bool", SbwoptLoader.construct_yaml_bool)
+
 
 def _whole(pattern: re.Pattern) -> re.Pattern:
     """The pattern anchored at both ends (the resolver calls ``match``, not ``fullmatch``)."""
@@ -275,10 +286,11 @@ def parse_yaml(text: str, source: str, what: str = "YAML file") -> object:
 
 def _located(exc: yaml.YAMLError, source: str, text: str) -> InputFileError:
     mark = getattr(exc, "problem_mark", None)
+    position = getattr(exc, "position", None)
     if mark is not None:
         where = f"{source}: line {mark.line + 1}"
-    elif isinstance(getattr(exc, "position", None), int):  # a reader error: a bad character
-        where = f"{source}: line {text.count(chr(10), 0, exc.position) + 1}"
+    elif isinstance(position, int):  # a reader error: a bad character
+        where = f"{source}: line {text.count(chr(10), 0, position) + 1}"
     else:
         where = source
     problem = str(getattr(exc, "problem", None) or getattr(exc, "reason", None) or "invalid YAML")

@@ -31,7 +31,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, cast
 
 import pandas as pd
 from pydantic import ValidationError
@@ -228,20 +228,22 @@ class Catalog:
         self._files = tuple(files)
 
     # -------------------------------------------------------------- contents
+    # each table of ``_by_kind`` holds the components whose ``kind`` is its key, so the
+    # "spring" table holds Spring objects only (and so on)
     @property
     def springs(self) -> Mapping[str, Spring]:
         """Springs by id (read-only, file order)."""
-        return self._by_kind["spring"]  # type: ignore[return-value]
+        return cast("Mapping[str, Spring]", self._by_kind["spring"])
 
     @property
     def brakes(self) -> Mapping[str, MRBrake]:
         """MR brakes by id (read-only, file order)."""
-        return self._by_kind["brake"]  # type: ignore[return-value]
+        return cast("Mapping[str, MRBrake]", self._by_kind["brake"])
 
     @property
     def motors(self) -> Mapping[str, Motor]:
         """Motors by id (read-only, file order)."""
-        return self._by_kind["motor"]  # type: ignore[return-value]
+        return cast("Mapping[str, Motor]", self._by_kind["motor"])
 
     @property
     def files(self) -> tuple[str, ...]:
@@ -272,10 +274,11 @@ class Catalog:
         return {k: len(self._by_kind[k]) for k in KINDS}
 
     # --------------------------------------------------------------- look-up
-    def _lookup(self, kind: str, cid: str) -> Component:
+    def _require(self, kind: str, cid: str) -> None:
+        """Return if the ``kind`` table holds ``cid``; else raise the CatalogError naming it."""
         table = self._by_kind[kind]
         if cid in table:
-            return table[cid]
+            return
         where = ", ".join(self._files) or "catalogue"
         plural = _PLURAL[kind]
         if cid in self._entries:
@@ -305,15 +308,18 @@ class Catalog:
             Unknown id; the message names the catalogue file(s) and lists the
             known springs, close matches first.
         """
-        return self._lookup("spring", id)  # type: ignore[return-value]
+        self._require("spring", id)
+        return self.springs[id]
 
     def brake(self, id: str) -> MRBrake:
         """The MR brake with id ``id`` (unknown id: :class:`CatalogError`)."""
-        return self._lookup("brake", id)  # type: ignore[return-value]
+        self._require("brake", id)
+        return self.brakes[id]
 
     def motor(self, id: str) -> Motor:
         """The motor with id ``id`` (unknown id: :class:`CatalogError`)."""
-        return self._lookup("motor", id)  # type: ignore[return-value]
+        self._require("motor", id)
+        return self.motors[id]
 
     def get(self, id: str) -> Component:
         """The part with id ``id`` of any kind (unknown id: :class:`CatalogError`)."""

@@ -12,6 +12,7 @@ import argparse
 import importlib
 import re
 import sys
+from typing import NoReturn
 
 from . import __version__
 from .errors import SbwoptError
@@ -41,7 +42,7 @@ def _shorten_quoted(message: str) -> str:
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors follow the sbwopt error format."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
         self.exit(2, f"error: {self.prog}: {_shorten_quoted(message)} "
                      f"(see '{self.prog} --help')\n")
 

@@ -194,7 +194,7 @@ def _no_steering() -> UsageError:
 def _check_bounds(min_rate_nm_per_rad: float | None,
                   max_rate_nm_per_rad: float | None) -> tuple[float, float]:
     """The bounds as floats (±inf where absent), checked."""
-    vals = []
+    vals: list[float | None] = []
     for name, val, key in (("minimum", min_rate_nm_per_rad, "min_rate_nm_per_rad"),
                            ("maximum", max_rate_nm_per_rad, "max_rate_nm_per_rad")):
         if val is None:

@@ -18,6 +18,7 @@ import stat
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal, overload
 
 import numpy as np
 import pandas as pd
@@ -94,15 +95,27 @@ def derive_rate(time_s: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
         Handwheel rate, rad/s.
     """
     dt = (time_s[-1] - time_s[0]) / (len(time_s) - 1)
-    edge = 2 if len(time_s) >= 3 else 1
+    edge: Literal[1, 2] = 2 if len(time_s) >= 3 else 1
     return np.gradient(np.asarray(angle_rad, float), dt, edge_order=edge)
 
 
+@overload
+def _frozen(a: np.ndarray) -> np.ndarray: ...
+@overload
+def _frozen(a: None) -> None: ...
 def _frozen(a: np.ndarray | None) -> np.ndarray | None:
     if a is None:
         return None
     a = np.array(a, dtype=float)  # copy
     a.setflags(write=False)
+    return a
+
+
+def _required(arrs: dict[str, np.ndarray | None], key: str) -> np.ndarray:
+    """Channel ``key`` of ``arrs``, which a trace cannot do without."""
+    a = arrs[key]
+    if a is None:
+        raise TypeError(f"a trace needs {key}, got None")
     return a
 
 
@@ -168,10 +181,11 @@ class Trace:
                 raise TraceError(f"column {key} must be one-dimensional, got shape {a.shape}",
                                  where)
             arrs[key] = a
-        n = len(arrs["time_s"])
-        for key, a in arrs.items():
-            if a is not None and len(a) != n:
-                raise TraceError(f"column {key} has {len(a)} samples but time_s has {n}", where)
+        n = len(_required(arrs, "time_s"))
+        for key, col in arrs.items():
+            if col is not None and len(col) != n:
+                raise TraceError(f"column {key} has {len(col)} samples but time_s has {n}",
+                                 where)
         return cls._checked(arrs, name, source, _sample_locator(where))
 
     @classmethod
@@ -182,7 +196,8 @@ class Trace:
         ``loc(i)`` names sample ``i`` in messages (a sample index or a file line).
         """
         where = source or name
-        n = len(arrs["time_s"])
+        time_s = _required(arrs, "time_s")
+        n = len(time_s)
         if n < 2:
             raise TraceError(f"a trace needs at least 2 samples, got {n}", where,
                              "record a longer run")
@@ -198,12 +213,18 @@ class Trace:
                 raise TraceError(f"column {key}: value {float(a[i])} is not finite", loc(i),
                                  "remove or fill the gap in the record")
             _check_range(key, a, loc)
-        _check_time(arrs["time_s"], loc)
-        if arrs["steer_rate_rad_s"] is None:
-            rate = derive_rate(arrs["time_s"], arrs["steer_angle_rad"])
+        _check_time(time_s, loc)
+        angle = _required(arrs, "steer_angle_rad")
+        rate = arrs["steer_rate_rad_s"]
+        if rate is None:
+            rate = derive_rate(time_s, angle)
             _check_range("steer_rate_rad_s", rate, loc, derived=True)
-            arrs["steer_rate_rad_s"] = rate
-        return cls(**{k: _frozen(v) for k, v in arrs.items()}, name=name, source=source)
+        return cls(time_s=_frozen(time_s), steer_angle_rad=_frozen(angle),
+                   steer_rate_rad_s=_frozen(rate),
+                   torque_nm=_frozen(_required(arrs, "torque_nm")),
+                   speed_m_s=_frozen(arrs["speed_m_s"]),
+                   lat_accel_m_s2=_frozen(arrs["lat_accel_m_s2"]),
+                   yaw_rate_rad_s=_frozen(arrs["yaw_rate_rad_s"]), name=name, source=source)
 
     # --------------------------------------------------------------- queries
     @property
@@ -442,7 +463,8 @@ class _Table:
         first = np.zeros(ends.size, np.uint8)
         first[lengths > 0] = buf[starts[lengths > 0]]
         skip = (lengths == 0) | (first == ord("#"))
-        for i in np.flatnonzero(np.isin(first, np.frombuffer(b" \t\x0b\x0c", np.uint8))):
+        blank = np.isin(first, np.frombuffer(b" \t\x0b\x0c", np.uint8))
+        for i in np.flatnonzero(blank).tolist():
             rest = data[starts[i]:ends[i]].lstrip()  # rare: a line opening with blanks
             skip[i] = not rest or rest.startswith(b"#")
         rows = np.flatnonzero(~skip)
@@ -517,15 +539,19 @@ class _Table:
             return {c: np.empty(0) for c in cols}
         payload, skip = self.payload()
         text = io.BytesIO(payload)
-        opts = dict(header=None, usecols=cols, na_filter=False, skipinitialspace=True,
-                    quoting=csv.QUOTE_NONE, skip_blank_lines=False, engine="c",
-                    encoding="utf-8", skiprows=skip, nrows=self.n)
+
+        def read(dtype: type[float] | type[str], keep_default_na: bool = True) -> pd.DataFrame:
+            return pd.read_csv(text, dtype=dtype, keep_default_na=keep_default_na, header=None,
+                               usecols=cols, na_filter=False, skipinitialspace=True,
+                               quoting=csv.QUOTE_NONE, skip_blank_lines=False, engine="c",
+                               encoding="utf-8", skiprows=skip, nrows=self.n)
+
         try:
-            df = pd.read_csv(text, dtype=float, **opts)
+            df = read(float)
             return {c: df[c].to_numpy(dtype=float) for c in cols}
         except ValueError:
             text.seek(0)
-        raw = pd.read_csv(text, dtype=str, keep_default_na=False, **opts)
+        raw = read(str, keep_default_na=False)
         out: dict[int, np.ndarray] = {}
         for c in cols:
             out[c] = pd.to_numeric(raw[c].str.strip(), errors="coerce").to_numpy(dtype=float)

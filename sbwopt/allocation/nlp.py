@@ -47,10 +47,10 @@ NLP_MAX_ITER = 500
 FAILED_PREFIX = "solver_failed:"
 
 #: IPOPT settings: tight tolerance, quiet, bounded in iterations and time
-IPOPT_OPTIONS = {"ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10,
-                 "ipopt.max_iter": NLP_MAX_ITER, "ipopt.max_wall_time": NLP_TIME_LIMIT_S,
-                 "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                 "error_on_fail": False}
+IPOPT_OPTIONS: dict[str, bool | int | float | str] = {
+    "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10,
+    "ipopt.max_iter": NLP_MAX_ITER, "ipopt.max_wall_time": NLP_TIME_LIMIT_S,
+    "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "error_on_fail": False}
 
 _OK = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "optimal_inaccurate"}
 _TIME_LIMIT = {"Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded"}
@@ -152,7 +152,7 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
     x = ca.vertcat(*x_parts)
     # ---- objective: electrical energy (trapezoid weights), J; or the PI, scaled
     resid = p.e - p.s * m - tm
-    f = 0
+    f: ca.SX | int = 0
     if with_current:
         f = f + ca.dot(p.w * p.r_brake, c * c)
     if p.has_motor:

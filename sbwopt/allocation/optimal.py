@@ -93,6 +93,7 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
         reachable = pi_max_nm2 >= pi_min * (1 - _PI_RTOL)
     if p.coupled and not reachable:
         # the least-error allocation is the answer: no solver needed
+        assert reach is not None, "a coupled problem has its least-error allocation"
         m, tau_m, met = reach[0], reach[1], False
         info = {"method": "fast", "iterations": 0, "pi_multiplier": float("inf"),
                 "budget_active": True, "duality_gap_j": 0.0}
@@ -100,6 +101,7 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
         if method in ("auto", "fast"):
             sol = solve_separable_rms(p) if p.coupled else solve_separable(p, mu_hint=mu_hint)
             if sol is None and method == "fast":
+                assert design.motor is not None, "only a motor's RMS limit couples the samples"
                 raise UsageError(f"motor {design.motor.id}: with its continuous-torque (RMS) "
                                  "limit the fast path does not settle this problem",
                                  "allocation method", "use method 'casadi' or 'auto'")
@@ -109,6 +111,9 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
                     "pi_multiplier": float(sol.multiplier), "budget_active": sol.budget_active,
                     "duality_gap_j": sol.duality_gap_j}
         else:
+            # no fast-path answer: the problem is coupled or the method is casadi, and either
+            # way the least-error allocation is known
+            assert reach is not None, "the least-error allocation precedes the NLP"
             met = reachable
             target = pi_max_nm2 if met else pi_min * (1 + 1e-7) + 1e-15
             # start from the least-error allocation: it meets every constraint
@@ -132,6 +137,7 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
     violations = rating_violations(design, trace, tau_m, i_m, i_b)
     if p.motor_bounds_empty.any():
         k = int(np.flatnonzero(p.motor_bounds_empty)[0])
+        assert design.motor is not None, "only a motor has torque bounds"
         violations = violations + (f"motor {design.motor.id}: back-EMF at "
                                    f"{trace.steer_rate_rad_s[k]:.2f} rad/s (t = "
                                    f"{trace.time_s[k]:.2f} s) exceeds what its supply and "

@@ -344,8 +344,7 @@ def solve_separable(p: AllocationProblem, mu_hint: float | None = None,
     # bracket μ on a log scale: PI(μ_lo) > budget >= PI(μ_hi)
     it = 0
     lo_mu, lo_sol, lo_pi = 0.0, (m0, t0), p.pi(m0, t0)
-    hinted = mu_hint is not None and np.isfinite(mu_hint) and mu_hint > 0
-    mu = float(mu_hint) if hinted else 1.0
+    mu = float(mu_hint) if mu_hint is not None and np.isfinite(mu_hint) and mu_hint > 0 else 1.0
     hi_sol = None
 
     def step(ratio: float) -> float:

@@ -119,16 +119,17 @@ def design_from_args(args: argparse.Namespace):
         raise UsageError("--spring, --brake and --motor name catalogue ids, but no catalogue "
                          "was given", "command line",
                          "add --catalog catalogs/thesis.yaml (or your own catalogue)")
+    # a part id comes with a catalogue (refused above otherwise)
     cat = load_catalogs(args.catalog, kind=args.kind) if args.catalog else None
     spring = None
-    if args.spring:
+    if args.spring and cat is not None:
         spring = cat.spring(args.spring)
     elif args.spring_rate is not None:
         k = parse_spring_rate(args.spring_rate)
         spring = Spring(id=f"rate-{k:.6g}", rate_nm_per_rad=k, mass_kg=0.0, cost_usd=0.0,
                         notes="from --spring-rate; mass and cost unknown")
-    brake = cat.brake(args.brake) if args.brake else None
-    motor = cat.motor(args.motor) if args.motor else None
+    brake = cat.brake(args.brake) if args.brake and cat is not None else None
+    motor = cat.motor(args.motor) if args.motor and cat is not None else None
     if spring is None and brake is None and motor is None:
         raise UsageError("no part given", "command line",
                          "name at least one of --spring/--spring-rate, --brake, --motor")

@@ -262,8 +262,9 @@ class MRBrake(Component):
             current = np.minimum(np.interp(magnitude, self.curve.torque_array,
                                            self.curve.current_array), self.max_current_a)
         else:
-            current = np.clip(np.polyval(self.current_from_torque, magnitude),
-                              0.0, self.max_current_a)
+            coefficients = self.current_from_torque
+            assert coefficients is not None, "a poly5 brake has both fits (checked when built)"
+            current = np.clip(np.polyval(coefficients, magnitude), 0.0, self.max_current_a)
             current = np.where(magnitude <= self.drag_torque_nm, 0.0, current)
         return np.asarray(current, dtype=float)
 
@@ -289,8 +290,9 @@ class MRBrake(Component):
         if self.model == "pwl":
             torque = np.interp(current, self.curve.current_array, self.curve.torque_array)
         else:
-            torque = np.clip(np.polyval(self.torque_from_current, current),
-                             0.0, self.max_torque_nm)
+            coefficients = self.torque_from_current
+            assert coefficients is not None, "a poly5 brake has both fits (checked when built)"
+            torque = np.clip(np.polyval(coefficients, current), 0.0, self.max_torque_nm)
             torque = np.where(current == 0.0, 0.0, torque)
         return np.asarray(torque, dtype=float)
 

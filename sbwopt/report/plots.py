@@ -21,14 +21,19 @@ import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
 
 import matplotlib as mpl
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
+
+if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType
 
 __all__ = ["UNIT_SUFFIXES", "AxisScale", "ThesisPoint", "ProblemPick", "metric_unit",
            "metric_label", "axis_scale", "configuration_kind", "select_problems",
@@ -57,10 +62,11 @@ C_SPRING, C_BRAKE, C_MOTOR = "#2ca02c", "#ff7f0e", "#1f77b4"
 C_FRONT, C_FEASIBLE, C_INFEASIBLE = "#1f77b4", "#c4c4c4", "#e7969c"
 C_THESIS_FRONT = "#ffbf00"
 
-_RC = {"font.size": 9.5, "axes.titlesize": 10, "axes.labelsize": 9.5, "xtick.labelsize": 8.5,
-       "ytick.labelsize": 8.5, "legend.fontsize": 8.5, "axes.grid": True, "grid.alpha": 0.35,
-       "grid.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
-       "savefig.facecolor": "white", "figure.facecolor": "white"}
+_RC: dict[RcKeyType, Any] = {
+    "font.size": 9.5, "axes.titlesize": 10, "axes.labelsize": 9.5, "xtick.labelsize": 8.5,
+    "ytick.labelsize": 8.5, "legend.fontsize": 8.5, "axes.grid": True, "grid.alpha": 0.35,
+    "grid.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
+    "savefig.facecolor": "white", "figure.facecolor": "white"}
 
 #: width of every report figure, inches (the HTML shows them at 96 px per inch)
 _WIDTH_IN = 9.6
@@ -205,7 +211,8 @@ def png_bytes(fig: Figure, dpi: int = 150) -> bytes:
     return buf.getvalue()
 
 
-def _new_figure(width_in: float, height_in: float, layout: str | None = "constrained") -> Figure:
+def _new_figure(width_in: float, height_in: float,
+                layout: Literal["constrained", "compressed", "tight"] | None = "constrained") -> Figure:
     """A figure on an Agg canvas; ``layout=None`` for the fixed margins of :func:`_margins`."""
     fig = Figure(figsize=(width_in, height_in), layout=layout)
     FigureCanvasAgg(fig)
@@ -399,6 +406,7 @@ def _draw_thesis(ax, thesis: Sequence[ThesisPoint], xname: str, yname: str | Non
         if ykind is not None:
             ys = np.array([ykind.get(t.short, np.nan) for t in sel], dtype=float)
         else:
+            assert yscale is not None and yname is not None, "a y axis needs a name and a scale"
             ys = yscale.display(np.array([t.values.get(yname, np.nan) for t in sel]))
         ok = np.isfinite(xs) & np.isfinite(ys)
         style = {k: v for k, v in _THESIS_STYLE[status].items() if k != "label"}
@@ -422,7 +430,10 @@ def _place_labels(fig: Figure, ax, pts, labels) -> None:
     if not pts:
         return
     ax.get_xlim(), ax.get_ylim()  # settle autoscaled limits before using transData
-    renderer = fig.canvas.get_renderer()
+    canvas = fig.canvas
+    if not isinstance(canvas, FigureCanvasAgg):  # every figure here is made on Agg already
+        canvas = FigureCanvasAgg(fig)
+    renderer = canvas.get_renderer()
     ax_box = ax.get_window_extent(renderer)
     scale = fig.dpi / 72.0
     disp = ax.transData.transform(np.asarray(pts, dtype=float))
@@ -520,7 +531,7 @@ def _corner_figure(designs, objectives, layers, thesis, chosen_id) -> Figure:
     chosen_mask = ids == chosen_id if chosen_id else np.zeros(len(ids), dtype=bool)
     front_size = 22.0 if layers.front.size <= 200 else (12.0 if layers.front.size <= 2000 else 6.0)
     gs = fig.add_gridspec(k, k, wspace=0.07, hspace=0.07, **box)
-    grid: dict[tuple[int, int], object] = {}
+    grid: dict[tuple[int, int], Axes] = {}
     for i in range(k):
         for j in range(i + 1):
             sharex = grid.get((j, j)) if i > j else None

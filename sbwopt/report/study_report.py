@@ -116,6 +116,13 @@ def _float(v: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _design_row(by_id: pd.DataFrame, design_id: str) -> pd.Series:
+    """Row ``design_id`` of a frame indexed by distinct design ids."""
+    rec = by_id.loc[design_id]
+    assert isinstance(rec, pd.Series), "the design ids of the index are distinct"
+    return rec
+
+
 def _thesis(summary: Mapping[str, Any], df: pd.DataFrame,
             objectives: Sequence[str]) -> tuple[list[ThesisRow], list[ThesisPoint]]:
     """Rows of the thesis table and the points to mark, from ``summary["thesis_designs"]``."""
@@ -129,7 +136,7 @@ def _thesis(summary: Mapping[str, Any], df: pd.DataFrame,
         in_space = bool(t.get("in_space")) and did in by_id.index
         values: dict[str, float] = {}
         if in_space:
-            rec = by_id.loc[did]
+            rec = _design_row(by_id, did)
             values = {w: float(rec[w]) for w in wanted}
         on_front = bool(t.get("on_front")) and in_space
         feasible = bool(t.get("feasible")) and in_space
@@ -164,7 +171,7 @@ def _energy_rows(df: pd.DataFrame, thesis: Sequence[ThesisRow], most_front: int)
     seen = set()
     for t in thesis:
         if t.in_space:
-            rec = by_id.loc[t.design_id]
+            rec = _design_row(by_id, t.design_id)
             recs.append({"label": f"{t.short}: {t.design_id}", "group": "thesis",
                          "brake_energy_j": float(rec["brake_energy_j"]),
                          "motor_energy_j": float(rec["motor_energy_j"])})

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 
@@ -31,7 +32,7 @@ from ..allocation.heuristic import heuristic_result, passive_share
 from ..allocation.nlp import FAILED_PREFIX
 from ..allocation.result import NON_FINITE
 from ..design import Design
-from ..errors import SolverError
+from ..errors import SolverError, UsageError
 from ..metrics import METRIC_NAMES, aggregate_metrics
 from ..trace import Trace
 
@@ -44,7 +45,7 @@ class AllocationSpec:
 
     strategy: str = "heuristic"
     pi_max_nm2: float | None = None
-    method: str = "auto"
+    method: Literal["auto", "fast", "casadi"] = "auto"
 
 
 @dataclass(frozen=True)
@@ -83,9 +84,9 @@ class DesignEvaluation:
     statuses: tuple[str, ...]
     violations: tuple[str, ...]
 
-    def to_row(self) -> dict[str, object]:
+    def to_row(self) -> dict[str, Any]:
         """The row of ``designs.csv`` (without the study-level ``feasible``/``pareto``)."""
-        row: dict[str, object] = {
+        row: dict[str, Any] = {
             "design_index": self.index, "design_id": self.design_id,
             "spring_id": self.spring_id, "brake_id": self.brake_id, "motor_id": self.motor_id,
             "spring_rate_nm_per_rad": self.spring_rate_nm_per_rad,
@@ -104,9 +105,19 @@ def _finite(metrics) -> bool:
     return bool(np.isfinite(np.fromiter(d.values(), float, len(d))).all())
 
 
-def _ids(design: Design) -> dict[str, object]:
+class _Ids(TypedDict):
+    """The id fields of a :class:`DesignEvaluation`."""
+
+    design_id: str
+    spring_id: str
+    brake_id: str
+    motor_id: str
+    spring_rate_nm_per_rad: float
+
+
+def _ids(design: Design) -> _Ids:
     """The id fields of a :class:`DesignEvaluation` ("" where a part is absent)."""
-    return dict(design_id=design.design_id,
+    return _Ids(design_id=design.design_id,
                 spring_id=design.spring.id if design.spring is not None else "",
                 brake_id=design.brake.id if design.brake is not None else "",
                 motor_id=design.motor.id if design.motor is not None else "",
@@ -266,13 +277,17 @@ def evaluate_group(spring, brake, motors: Sequence, indices: Sequence[int],
         return out
     if spec.strategy == "heuristic":
         return _heuristic_group(spring, brake, pairs, traces, weights)
+    budget = spec.pi_max_nm2
+    if budget is None:
+        raise UsageError("the optimal strategy needs a PI budget, got none", "pi_max_nm2",
+                         "give a budget in (N·m)², e.g. 1e-3")
     hints: list[float | None] = [None] * len(traces)
     for idx, motor in pairs:
         design = Design(spring=spring, brake=brake, motor=motor)
         results, failed = [], None
         for j, tr in enumerate(traces):
             try:
-                r = allocate_optimal(design, tr, spec.pi_max_nm2, method=spec.method,
+                r = allocate_optimal(design, tr, budget, method=spec.method,
                                      mu_hint=hints[j])
             except SolverError as exc:  # this design's failure, not the group's
                 failed = _failed_record(idx, design, tr, exc, len(traces))

@@ -26,7 +26,8 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any
+from functools import partial
+from typing import Any, NoReturn
 
 from .._validation import is_scheduler_address
 from ..errors import SbwoptError, UsageError
@@ -118,7 +119,7 @@ class InlineExecutor:
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
         """Yield ``(key, rows)`` per task."""
-        yield from _collect((task, lambda t=task: _rows(t, *self._args)) for task in tasks)
+        yield from _collect((task, partial(_rows, task, *self._args)) for task in tasks)
 
     def close(self) -> None:
         """Nothing to release."""
@@ -301,10 +302,10 @@ class DaskExecutor:
             for fut in done:
                 task = pending.pop(fut)
                 if fut.status == "error":
-                    exc = fut.exception()
-                    if _is_cluster_failure(exc):
-                        raise self._lost(exc) from None
-                    yield task, (lambda e=exc: _raise(e))
+                    err = fut.exception()
+                    if _is_cluster_failure(err):
+                        raise self._lost(err) from None
+                    yield task, partial(_raise, err)
                 elif fut.status == "finished":
                     yield task, fut.result
                 else:   # cancelled: its worker, its input data or the scheduler was lost
@@ -350,7 +351,7 @@ class DaskExecutor:
             del self._log_level
 
 
-def _raise(exc: BaseException):
+def _raise(exc: BaseException) -> NoReturn:
     raise exc
 
 

@@ -109,7 +109,7 @@ def _first_line(exc: BaseException) -> str:
 
 def _search(study, space, spec: AllocationSpec, db, key: str, progress):
     import optuna
-    from optuna.distributions import CategoricalDistribution
+    from optuna.distributions import BaseDistribution, CategoricalDistribution
     from optuna.trial import TrialState
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -128,14 +128,16 @@ def _search(study, space, spec: AllocationSpec, db, key: str, progress):
     finished = 0
     for t in ostudy.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
         finished += 1
-        row = t.user_attrs.get("row")
-        idx = row.get("design_index") if isinstance(row, dict) else None
+        stored = t.user_attrs.get("row")
+        if not isinstance(stored, dict):
+            continue
+        idx = stored.get("design_index")
         # a stored row is trusted only if it is a valid row of this design space's design
         if (isinstance(idx, int) and not isinstance(idx, bool) and 0 <= idx < len(space)
-                and row_problem(row, idx, space.design_at(idx).design_id) is None):
-            rows[idx] = row
+                and row_problem(stored, idx, space.design_at(idx).design_id) is None):
+            rows[idx] = stored
     resumed = finished
-    dists = {kind: CategoricalDistribution(list(range(size)))
+    dists: dict[str, BaseDistribution] = {kind: CategoricalDistribution(list(range(size)))
              for kind, size in zip(("spring", "brake", "motor"), space.shape, strict=True)}
     constraints = study.constraints
     evaluated = 0

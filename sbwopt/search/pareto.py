@@ -89,7 +89,7 @@ def _dominated_within(block: np.ndarray) -> np.ndarray:
     le = np.tri(n, k=-1, dtype=bool)   # only earlier rows (j < i) can dominate row i
     for j in range(1, block.shape[1]):
         le &= block[None, :, j] <= block[:, None, j]
-    return le.any(axis=1)
+    return np.any(le, axis=1)
 
 
 def _front_of_sorted(u: np.ndarray) -> np.ndarray:
