@@ -43,7 +43,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="constant forward speed, km/h")
     p.add_argument("-o", "--output", required=True, metavar="OUT.csv", help="trace CSV to write")
     p.add_argument("--vehicle", metavar="FILE",
-                   help="vehicle YAML (default: the thesis Accord, no assist; "
+                   help="vehicle YAML (default: the thesis Accord, no assist, no friction; its "
+                        "assist: and friction: mappings switch those options on; "
                         "problems/vehicles/accord-1987-assisted.yaml has the thesis assist)")
     closed = p.add_argument_group("closed-loop manoeuvres")
     closed.add_argument("--seed", type=int, metavar="N",

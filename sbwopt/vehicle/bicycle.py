@@ -186,8 +186,7 @@ def modes(vehicle: VehicleParams, speed_m_s: float) -> Modes:
         Forward speed U > 0, m/s.
     """
     a2 = state_space(vehicle, speed_m_s).vehicle_matrix
-    ev = np.linalg.eigvals(a2).astype(complex)
-    ev = sorted(ev, key=lambda z: (round(z.real, 12), z.imag))
+    ev = sorted(np.linalg.eigvals(a2).astype(complex), key=lambda z: (round(z.real, 12), z.imag))
     det = float(np.linalg.det(a2))
     trace = float(np.trace(a2))
     wn = float(np.sqrt(abs(det)))

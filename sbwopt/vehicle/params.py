@@ -12,6 +12,7 @@ installed without the repository.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -204,7 +205,7 @@ def default_vehicle() -> VehicleParams:
 def _validation_to_vehicle_error(exc: ValidationError, path: Path | str) -> VehicleError:
     """The first pydantic error as a located VehicleError (cross-checks keep their fix)."""
     errs = exc.errors(include_url=False)
-    err = errs[0] if errs else {}
+    err: Mapping[str, Any] = errs[0] if errs else {}
     cause = (err.get("ctx") or {}).get("error")
     loc = tuple(err.get("loc") or ())
     if isinstance(cause, CrossCheckError):
