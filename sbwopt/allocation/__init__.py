@@ -1,14 +1,108 @@
 """Allocation strategies: how a design's parts share the demanded torque over time."""
 
+from __future__ import annotations
+
+from numbers import Real
+from typing import TYPE_CHECKING, Literal
+
+from ..errors import UsageError
 from .heuristic import allocate_heuristic
 from .optimal import METHODS, allocate_optimal
 from .result import TIMESERIES_COLUMNS, AllocationResult
 
-__all__ = ["allocate_heuristic", "allocate_optimal", "AllocationResult", "TIMESERIES_COLUMNS",
-           "STRATEGIES", "METHODS", "DEFAULT_PI_MAX_NM2"]
+if TYPE_CHECKING:
+    from ..design import Design
+    from ..trace import Trace
 
-#: strategy names accepted by ``sbwopt allocate --strategy``
+__all__ = [
+    "allocate",
+    "allocate_heuristic",
+    "allocate_optimal",
+    "AllocationResult",
+    "TIMESERIES_COLUMNS",
+    "STRATEGIES",
+    "METHODS",
+    "DEFAULT_PI_MAX_NM2",
+]
+
+#: strategy names of :func:`allocate` (and ``sbwopt allocate --strategy``)
 STRATEGIES = ("heuristic", "optimal")
 
-#: PI budget of the optimal strategy when none is given, N·m²
+#: PI budget of the optimal strategy when none is given, (N·m)²
 DEFAULT_PI_MAX_NM2 = 1e-3
+
+
+def allocate(
+    design: Design,
+    trace: Trace,
+    strategy: Literal["heuristic", "optimal"] = "heuristic",
+    pi_max_nm2: float | None = None,
+    *,
+    method: Literal["auto", "fast", "casadi"] = "auto",
+) -> AllocationResult:
+    """Allocate a trace's torque between a design's spring, brake and motor.
+
+    Parameters
+    ----------
+    design : Design
+        The parts (:meth:`sbwopt.Design.from_catalog`).
+    trace : Trace
+        The demand (:func:`sbwopt.load_trace`).
+    strategy : {"heuristic", "optimal"}
+        ``heuristic``: the thesis's sign-of-power rule; ``optimal``: least
+        electrical energy with the PI at most ``pi_max_nm2``.
+    pi_max_nm2 : float, optional
+        PI budget of the optimal strategy, (N·m)² (default
+        :data:`DEFAULT_PI_MAX_NM2`, 1e-3; 0 asks for the least-error allocation).
+        The heuristic takes none.
+    method : {"auto", "fast", "casadi"}
+        The optimal strategy's solver (:func:`allocate_optimal`).
+
+    Returns
+    -------
+    AllocationResult
+        ``metrics`` (every metric of the allocation), ``status``, ``feasible``,
+        ``pi_budget_met`` and ``to_pandas()`` (the time series).
+
+    Raises
+    ------
+    UsageError
+        Naming the parameter: an unknown ``strategy`` or ``method``, a
+        ``pi_max_nm2`` given to the heuristic, or one that is not a number >= 0.
+    """
+    if strategy not in STRATEGIES:
+        raise UsageError(
+            f"unknown strategy {_short(strategy)}", "strategy", "use 'heuristic' or 'optimal'"
+        )
+    if strategy == "heuristic":
+        if pi_max_nm2 is not None:
+            raise UsageError(
+                "applies to the optimal strategy only",
+                "pi_max_nm2",
+                "drop pi_max_nm2, or use strategy='optimal'",
+            )
+        if method != "auto":
+            raise UsageError(
+                "applies to the optimal strategy only",
+                "method",
+                "drop method, or use strategy='optimal'",
+            )
+        return allocate_heuristic(design, trace)
+    if pi_max_nm2 is None:
+        pi_max_nm2 = DEFAULT_PI_MAX_NM2
+    if isinstance(pi_max_nm2, bool) or not isinstance(pi_max_nm2, Real):
+        raise UsageError(
+            f"must be a number >= 0, got {_short(pi_max_nm2)}",
+            "pi_max_nm2",
+            "give a budget in (N·m)², e.g. 1e-3",
+        )
+    if method not in METHODS:
+        raise UsageError(
+            f"unknown method {_short(method)}", "method", f"use one of {', '.join(METHODS)}"
+        )
+    return allocate_optimal(design, trace, float(pi_max_nm2), method=method)
+
+
+def _short(value: object) -> str:
+    text = repr(value) if isinstance(value, str) else str(value)
+    return text if len(text) <= 60 else text[:57] + "..."

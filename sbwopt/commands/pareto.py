@@ -13,44 +13,73 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the command."""
     p = sub.add_parser("pareto", help=HELP, description=HELP + ".")
     p.add_argument("study", metavar="STUDY.yaml", help="study file (docs/study.md)")
-    p.add_argument("--out", metavar="DIR",
-                   help="output folder (default: the study's output, else out/<name> beside it)")
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="local worker processes (default 2; 1 evaluates in this process)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                   help="evaluate on this Dask distributed scheduler instead")
-    p.add_argument("--design", metavar="ID",
-                   help="design whose time series the report shows (default: the front "
-                        "design nearest the ideal point)")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder (default: the study's output, else out/<name> beside it)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="local worker processes (default 2; 1 evaluates in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="evaluate on this Dask distributed scheduler instead",
+    )
+    p.add_argument(
+        "--design",
+        metavar="ID",
+        help="design whose time series the report shows (default: the front "
+        "design nearest the ideal point)",
+    )
     p.add_argument("--no-report", action="store_true", help="skip the HTML report and figures")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the command."""
+    """Run the command: search with the journal in the output folder, then write there."""
+    import time
+
     from ..errors import UsageError
-    from ..search.run import run_study
+    from ..search.run import OutputFolder, run_search
     from ..study import load_study
 
     if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1, got {args.workers}", "--workers",
-                         "use e.g. --workers 2")
+        raise UsageError(
+            f"--workers must be >= 1, got {args.workers}", "--workers", "use e.g. --workers 2"
+        )
     if args.workers is not None and args.scheduler:
-        raise UsageError("--workers and --scheduler both given", "command line",
-                         "give one: local processes or a Dask scheduler")
+        raise UsageError(
+            "--workers and --scheduler both given",
+            "command line",
+            "give one: local processes or a Dask scheduler",
+        )
     if args.scheduler is not None:
         from ..search.executors import check_scheduler_address
 
         check_scheduler_address(args.scheduler, "--scheduler")
     study = load_study(args.study)
-    res = run_study(study, out_dir=args.out, workers=args.workers, scheduler=args.scheduler,
-                    progress_stream=sys.stderr, design_id=args.design,
-                    report=not args.no_report)
+    t_start = time.perf_counter()
+    with OutputFolder(study, args.out) as folder:
+        res = run_search(
+            study, args.workers, scheduler=args.scheduler, journal=folder, progress=sys.stderr
+        )
+        if args.design is not None and args.design not in set(res.designs["design_id"]):
+            raise UsageError(
+                f"design {args.design[:60]!r} is not in the study's design space",
+                "--design",
+                "give a design_id from designs.csv",
+            )
+        res.write(folder, report=not args.no_report, design_id=args.design)
     c = res.summary["counts"]
-    t = res.summary["timings_s"]
-    print(f"{study.name}: {c['designs']} designs ({c['evaluated_this_run']} evaluated, "
-          f"{c['resumed']} from an earlier run), {c['feasible']} feasible, {c['pareto']} on "
-          f"the front; {t['total']:.1f} s")
+    print(
+        f"{study.name}: {c['designs']} designs ({c['evaluated_this_run']} evaluated, "
+        f"{c['resumed']} from an earlier run), {c['feasible']} feasible, {c['pareto']} on "
+        f"the front; {time.perf_counter() - t_start:.1f} s"
+    )
     for entry in res.summary["thesis_designs"]:
         if not entry["in_space"]:
             continue
@@ -65,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
         if not entry["feasible"]:
             where += " (infeasible)"
         print(f"  thesis {entry['short']:<6} {entry['design_id']}: {where}")
-    print(f"wrote {res.out_dir}/designs.csv, pareto.csv, summary.json"
-          + ("" if args.no_report else ", report.html"))
+    print(
+        f"wrote {folder.path}/designs.csv, pareto.csv, summary.json"
+        + ("" if args.no_report else ", report.html")
+    )
     return 0

@@ -1,18 +1,22 @@
-"""Run a study: evaluate its design space, find the exact Pareto front, write the outputs.
+"""Run a study's catalogue search in memory: evaluate its design space, find the exact front.
 
-``run_study(study)`` is what ``sbwopt pareto STUDY.yaml`` does:
+``run_search(study)`` returns a :class:`~sbwopt.search.result.SearchResult`
+and writes nothing unless given a journal folder:
 
 1. enumerate the design space in groups that share a spring and a brake;
-2. evaluate the groups not yet in the journal (in this process, in worker
-   processes, or on a Dask cluster), recording each group as it finishes, so
-   a killed run started again repeats no finished evaluation;
+2. evaluate the groups (in this process, in worker processes, or on a Dask
+   cluster); with a journal folder, the groups not yet in its journal, each
+   recorded as it finishes, so a killed run started again repeats no
+   finished evaluation;
 3. mark designs feasible (every rating held on every problem, every study
    constraint met) and find the exact non-dominated set of the feasible ones
    over the study's objectives (all minimised; equal vectors all kept);
 4. place the thesis's seven designs against the front where the study covers
-   their parts;
-5. write ``designs.csv``, ``pareto.csv``, ``summary.json`` and the report,
-   each atomically.
+   their parts, and summarise.
+
+Writing ``designs.csv``, ``pareto.csv``, ``summary.json`` and the report is the
+separate step :meth:`SearchResult.write`; :func:`run_study` does both, as
+``sbwopt pareto`` does.
 
 Only per-design metrics are kept (a few dozen numbers per design), never the
 time series, so memory grows with the number of designs, not with samples.
@@ -20,10 +24,8 @@ time series, so memory grows with the number of designs, not with samples.
 
 from __future__ import annotations
 
-import errno
-import fnmatch
 import json
-import os
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,40 +35,42 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from .._io import atomic_write_text
 from ..errors import InputFileError, UsageError
-from ..metrics import METRIC_NAMES, trapezoid
+from ..metrics import trapezoid
 from .evaluate import AllocationSpec
-from .executors import GroupTask, make_executor
-from .journal import Journal, fingerprint, lock_output
+from .executors import GroupTask, check_scheduler_address, make_executor
+from .journal import Journal, fingerprint
 from .progress import Progress
+from .result import (
+    ALL_COLUMNS,
+    DESIGN_COLUMNS,
+    OUTPUT_FILES,
+    OutputFolder,
+    SearchResult,
+    check_output_folder,
+)
 
-__all__ = ["SearchResult", "run_study", "DESIGN_COLUMNS", "place_thesis_designs",
-           "epsilon_to_front", "round_significant", "COMPARE_DIGITS", "objective_floors",
-           "comparable", "FLOOR_RESOLUTION", "check_output_folder", "SOLVER_FAILED"]
+__all__ = [
+    "SearchResult",
+    "OutputFolder",
+    "run_search",
+    "run_study",
+    "DESIGN_COLUMNS",
+    "OUTPUT_FILES",
+    "place_thesis_designs",
+    "epsilon_to_front",
+    "round_significant",
+    "COMPARE_DIGITS",
+    "objective_floors",
+    "comparable",
+    "FLOOR_RESOLUTION",
+    "check_output_folder",
+    "SOLVER_FAILED",
+]
 
-#: column order of designs.csv (DESIGN.md s9), metrics in METRIC_NAMES order after these
-DESIGN_COLUMNS = ("design_id", "spring_id", "brake_id", "motor_id", "spring_rate_nm_per_rad",
-                  "feasible", "pareto")
-_TAIL = ("rated", "pi_budget_met", "status", "violations", "design_index")
 #: the status (``solver_failed`` or ``solver_failed:<solver's word>``) of a design whose
 #: solve failed on some problem: never feasible
 SOLVER_FAILED = "solver_failed"
-
-
-@dataclass(frozen=True)
-class SearchResult:
-    """What a study run produced."""
-
-    out_dir: Path
-    designs: pd.DataFrame
-    summary: dict[str, Any]
-    files: dict[str, Path]
-
-    @property
-    def pareto(self) -> pd.DataFrame:
-        """The front: rows of ``designs`` with ``pareto`` true."""
-        return self.designs[self.designs["pareto"]]
 
 
 def _spec(study) -> AllocationSpec:
@@ -106,9 +110,11 @@ def _fingerprint(study) -> str:
         for p in (*study.problem_paths, *study.catalog_paths):
             parts += [str(p), Path(p).read_bytes()]
     except OSError as exc:
-        raise InputFileError(f"cannot read an input again ({exc.strerror or exc})",
-                             str(getattr(exc, "filename", None) or study.path),
-                             "check that the study's files are still there") from None
+        raise InputFileError(
+            f"cannot read an input again ({exc.strerror or exc})",
+            str(getattr(exc, "filename", None) or study.path),
+            "check that the study's files are still there",
+        ) from None
     parts.append(json.dumps(study.config.model_dump(mode="json"), sort_keys=True))
     return fingerprint(parts)
 
@@ -149,8 +155,12 @@ def place_thesis_designs(df: pd.DataFrame, objectives, floors=None) -> list[dict
     for cfg in THESIS_CONFIGURATIONS:
         ids = [x for x in (cfg.spring_id, cfg.brake_id, cfg.motor_id) if x]
         did = "+".join(ids)
-        entry: dict[str, Any] = {"label": cfg.label, "short": cfg.short, "design_id": did,
-                                 "in_space": did in by_id}
+        entry: dict[str, Any] = {
+            "label": cfg.label,
+            "short": cfg.short,
+            "design_id": did,
+            "in_space": did in by_id,
+        }
         if did in by_id:
             row = df.iloc[by_id[did]]
             point = comparable(row[obj].to_numpy(float)[None, :], floors)[0]
@@ -160,18 +170,23 @@ def place_thesis_designs(df: pd.DataFrame, objectives, floors=None) -> list[dict
             if dom_ids.size:
                 d = np.linalg.norm((fv[dominated] - point) / scale, axis=1)
                 dom_ids = dom_ids[np.argsort(d, kind="stable")]
-            entry.update({"on_front": bool(row["pareto"]), "feasible": bool(row["feasible"]),
-                          "dominated_by": [str(x) for x in dom_ids[:5]],
-                          "n_dominating": int(dominated.sum()),
-                          "epsilon_to_front": epsilon_to_front(point, fv, scale),
-                          "objectives": {k: float(row[k]) for k in obj}})
+            entry.update(
+                {
+                    "on_front": bool(row["pareto"]),
+                    "feasible": bool(row["feasible"]),
+                    "dominated_by": [str(x) for x in dom_ids[:5]],
+                    "n_dominating": int(dominated.sum()),
+                    "epsilon_to_front": epsilon_to_front(point, fv, scale),
+                    "objectives": {k: float(row[k]) for k in obj},
+                }
+            )
         out.append(entry)
     return out
 
 
-def _choose(df: pd.DataFrame, objectives, design_id: str | None) -> str | None:
-    if design_id is not None:
-        return design_id
+def _choose(df: pd.DataFrame, objectives) -> str | None:
+    """The design the report shows by default: among the front designs that meet the PI
+    budget (else the whole front), the one nearest the ideal point in normalised objectives."""
     front = df[df["pareto"]]
     if front.empty:
         return None
@@ -185,61 +200,138 @@ def _choose(df: pd.DataFrame, objectives, design_id: str | None) -> str | None:
     return str(front["design_id"].iloc[int(np.argmin(np.linalg.norm(z, axis=1)))])
 
 
-def _csv(df: pd.DataFrame) -> str:
-    return df.to_csv(index=False, float_format="%.10g", lineterminator="\n")
+def _check_workers(workers: Any) -> None:
+    if workers is None:
+        return
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        shown = repr(workers)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise UsageError(
+            f"must be a whole number >= 1 (or None), got {shown}",
+            "workers",
+            "give e.g. workers=2 for two processes, or 1 to evaluate in this process",
+        )
 
 
-def run_study(study, out_dir: str | Path | None = None, workers: int | None = None,
-              scheduler: Any = None, progress_stream=None, design_id: str | None = None,
-              report: bool = True) -> SearchResult:
-    """Evaluate a study's design space and write its outputs.
+def run_search(
+    study,
+    workers: int | None = 1,
+    *,
+    scheduler: Any = None,
+    journal: str | Path | OutputFolder | None = None,
+    progress: Any = None,
+) -> SearchResult:
+    """Evaluate a study's design space and find its exact Pareto front, in memory.
 
     Parameters
     ----------
     study : Study
-        A loaded study (:func:`sbwopt.study.load_study`).
+        A loaded study (:func:`sbwopt.load_study`).
+    workers : int or None
+        Local worker processes; 1 (default) evaluates in this process; None
+        takes the study file's ``executor`` (else 2, or the cores there are).
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address (``tcp://HOST:PORT``) or client; overrides ``workers``.
+    journal : str, Path or OutputFolder, optional
+        A folder for the evaluation journal (``evaluations.jsonl``; optuna's
+        ``optuna.db`` and ``exhaustive.jsonl``).  Without one nothing is
+        written.  With one, the folder is checked against the study's inputs
+        and locked for the run, every finished spring/brake group is recorded
+        as it finishes, and a run that was killed or failed resumes from the
+        groups recorded; a journal of other inputs or code is set aside
+        (``*.stale``).
+    progress : text stream, optional
+        Where a progress bar goes (drawn only on a terminal).
+
+    Returns
+    -------
+    SearchResult
+        ``designs`` and ``front`` (DataFrames with the columns of
+        ``designs.csv``), ``summary`` (what ``summary.json`` holds) and
+        :meth:`~SearchResult.write`.
+
+    Raises
+    ------
+    UsageError
+        For ``workers`` that is not a whole number >= 1, a malformed
+        ``scheduler`` address, a journal folder another search holds, or an
+        executor that fails (the groups finished are kept in the journal).
+    InputFileError
+        For a journal folder that overlaps the study's inputs, is a file or
+        cannot be written.
+    """
+    from ..study import Study
+
+    if not isinstance(study, Study):
+        raise UsageError(
+            f"must be a loaded study, got a {type(study).__name__}",
+            "study",
+            "load one with sbwopt.load_study('studies/thesis.yaml')",
+        )
+    _check_workers(workers)
+    if isinstance(scheduler, str):
+        check_scheduler_address(scheduler, "scheduler")
+    if journal is None:
+        return _search(study, None, workers, scheduler, progress)
+    folder = journal if isinstance(journal, OutputFolder) else OutputFolder(study, journal)
+    if folder.held:
+        return _search(study, folder.path, workers, scheduler, progress)
+    with folder:
+        return _search(study, folder.path, workers, scheduler, progress)
+
+
+def run_study(
+    study,
+    out_dir: str | Path | None = None,
+    workers: int | None = None,
+    scheduler: Any = None,
+    progress_stream=None,
+    design_id: str | None = None,
+    report: bool = True,
+) -> SearchResult:
+    """Search a study with its journal in the output folder, then write the outputs there.
+
+    What ``sbwopt pareto`` does: :func:`run_search` with the output folder as
+    journal, then :meth:`SearchResult.write`, under one lock of the folder.
+
+    Parameters
+    ----------
+    study : Study
+        A loaded study.
     out_dir : path, optional
         Output folder (default: the study's ``output``, else ``out/<name>`` beside it).
-        It may not overlap the study's inputs (:func:`check_output_folder`), and
-        one search at a time may use it (an advisory lock; a second search is refused).
     workers : int, optional
         Local worker processes (default: the study's executor, else 2 or the
         cores there are); 1 evaluates in this process.
     scheduler : str or distributed.Client, optional
-        A Dask scheduler address (``tcp://HOST:PORT``) or client; overrides ``workers``.
+        A Dask scheduler address or client; overrides ``workers``.
     progress_stream : text stream, optional
-        Where the progress bar goes (stderr; nothing unless it is a terminal).
+        Where the progress bar goes.
     design_id : str, optional
-        The design whose time series the report shows (default: among the front
-        designs that meet the PI budget, else the whole front, the one nearest
-        the ideal point in normalised objectives).
+        The design whose time series the report shows (default: the summary's
+        ``chosen_design``).
     report : bool
         Write the HTML report and its figures.
 
     Raises
     ------
-    InputFileError
-        For an output folder that overlaps the inputs, is a file or cannot be
-        written (no permission, full disk); outputs of an earlier run are left
-        as they were.
-    UsageError
-        If another search holds the output folder, or the executor fails.
+    InputFileError, UsageError
+        As :func:`run_search` and :meth:`SearchResult.write`; outputs of an
+        earlier run are left as they were.
     """
-    t_start = time.perf_counter()
-    out = _prepare_output(study, out_dir)
-    lock = lock_output(out)
-    try:
-        return _run_locked(study, out, workers, scheduler, progress_stream, design_id, report,
-                           t_start)
-    finally:
-        lock.release()
+    with OutputFolder(study, out_dir) as folder:
+        res = run_search(
+            study, workers, scheduler=scheduler, journal=folder, progress=progress_stream
+        )
+        res.write(folder, report=report, design_id=design_id)
+    return res
 
 
-def _run_locked(study, out: Path, workers, scheduler, progress_stream, design_id, report,
-                t_start: float) -> SearchResult:
+def _search(study, out: Path | None, workers, scheduler, progress_stream) -> SearchResult:
     from .pareto import non_dominated
     from .space import DesignSpace
 
+    t_start = time.perf_counter()
     spec = _spec(study)
     ex_cfg = study.config.executor
     if scheduler is None and workers is None and ex_cfg is not None:
@@ -254,30 +346,41 @@ def _run_locked(study, out: Path, workers, scheduler, progress_stream, design_id
     t_eval = time.perf_counter()
     search_info: dict[str, Any] = {"method": study.config.search.method}
     if study.config.search.method == "optuna":
-        from .optuna_search import run_optuna
-
-        bar = Progress(study.config.search.trials, progress_stream, label="trials")
-        try:
-            rows, info = run_optuna(study, space, spec, out, key, progress=bar)
-        finally:
-            bar.close()
+        rows, info = _optuna(study, space, spec, out, key, progress_stream)
         search_info.update(info)
-        n_pending, resumed = info["designs_evaluated_this_run"], 0
-        kind, n_workers = "inline", 1
+        ev = _Evaluation(rows, info["designs_evaluated_this_run"], 0, "inline", 1)
         if len(space) <= EXACT_FRONT_LIMIT:
-            exact, *_ = _exhaustive(study, space, spec, out / "exhaustive.jsonl", key, workers,
-                                    scheduler, progress_stream)
-            search_info["exact_front"] = _hypervolume_share(study, rows, exact, floors)
+            exact = _exhaustive(
+                study,
+                space,
+                spec,
+                _journal_file(out, "exhaustive.jsonl"),
+                key,
+                workers,
+                scheduler,
+                progress_stream,
+            )
+            search_info["exact_front"] = _hypervolume_share(study, rows, exact.rows, floors)
     else:
-        rows, n_pending, resumed, kind, n_workers = _exhaustive(
-            study, space, spec, out / "evaluations.jsonl", key, workers, scheduler,
-            progress_stream)
+        ev = _exhaustive(
+            study,
+            space,
+            spec,
+            _journal_file(out, "evaluations.jsonl"),
+            key,
+            workers,
+            scheduler,
+            progress_stream,
+        )
     t_eval = time.perf_counter() - t_eval
     # ---- table, feasibility, front
-    df = pd.DataFrame(rows)
+    df = pd.DataFrame(ev.rows)
     if df.empty:
-        raise UsageError("the design space produced no evaluation", study.where("design_space"),
-                         "check the design space")
+        raise UsageError(
+            "the design space produced no evaluation",
+            study.where("design_space"),
+            "check the design space",
+        )
     df = df.sort_values("design_index", kind="stable").reset_index(drop=True)
     for col in ("spring_id", "brake_id", "motor_id", "violations", "status"):
         df[col] = df[col].fillna("").astype(str)
@@ -285,13 +388,8 @@ def _run_locked(study, out: Path, workers, scheduler, progress_stream, design_id
     df["feasible"] = _feasible(df, study, objectives)
     values = comparable(df[objectives].to_numpy(float), floors)
     df["pareto"] = non_dominated(values, df["feasible"].to_numpy())
-    cols = [*DESIGN_COLUMNS, *METRIC_NAMES, *_TAIL]
-    df = df[cols]
+    df = df[list(ALL_COLUMNS)]
     front = df[df["pareto"]]
-    chosen_id = _choose(df, objectives, design_id)
-    if chosen_id is not None and chosen_id not in set(df["design_id"]):
-        raise UsageError(f"design {chosen_id!r} is not in the study's design space", "--design",
-                         "give a design_id from designs.csv")
     statuses: dict[str, int] = {}
     for s in df["status"]:
         for part in str(s).split(";"):
@@ -303,134 +401,63 @@ def _run_locked(study, out: Path, workers, scheduler, progress_stream, design_id
         "sbwopt_version": __version__,
         "objectives": objectives,
         "constraints": {k: v.model_dump(exclude_none=True) for k, v in study.constraints.items()},
-        "allocation": {"strategy": a.strategy, "pi_max_nm2": a.pi_max_nm2,
-                       "method": a.method},
+        "allocation": {"strategy": a.strategy, "pi_max_nm2": a.pi_max_nm2, "method": a.method},
         "search": {**study.config.search.model_dump(exclude_none=True), **search_info},
-        "problems": [{"file": str(p), "weight": w, "samples": tr.n}
-                     for p, w, tr in zip(study.problem_paths, study.problem_weights,
-                                         study.traces, strict=True)],
-        "counts": {"designs": int(len(df)), "evaluated_this_run": int(n_pending),
-                   "resumed": int(resumed), "rated": int(rated.sum()),
-                   "feasible": int(df["feasible"].sum()), "pareto": int(len(front))},
-        "executor": {"kind": kind, "workers": n_workers},
+        "problems": [
+            {"file": str(p), "weight": w, "samples": tr.n}
+            for p, w, tr in zip(
+                study.problem_paths, study.problem_weights, study.traces, strict=True
+            )
+        ],
+        "counts": {
+            "designs": int(len(df)),
+            "evaluated_this_run": int(ev.evaluated),
+            "resumed": int(ev.resumed),
+            "rated": int(rated.sum()),
+            "feasible": int(df["feasible"].sum()),
+            "pareto": int(len(front)),
+        },
+        "executor": {"kind": ev.executor, "workers": ev.workers},
         "comparison_floors": {k: float(f) for k, f in zip(objectives, floors, strict=True)},
         "front": [str(x) for x in front["design_id"]],
         "thesis_designs": place_thesis_designs(df, objectives, floors),
         "solver_statuses": dict(sorted(statuses.items())),
-        "chosen_design": chosen_id,
+        "chosen_design": _choose(df, objectives),
+        "timings_s": {"evaluation": t_eval, "total": time.perf_counter() - t_start},
     }
-    files = {"designs": out / "designs.csv", "pareto": out / "pareto.csv",
-             "summary": out / "summary.json"}
-    try:
-        atomic_write_text(files["designs"], _csv(df))
-        atomic_write_text(files["pareto"], _csv(front))
-        if report and chosen_id is not None:
-            from ..report.study_report import build_report
+    return SearchResult(designs=df, summary=summary, study=study, spec=spec)
 
-            chosen = _allocate_chosen(study, spec, space, chosen_id)
-            summary["timings_s"] = {"evaluation": t_eval,
-                                    "total": time.perf_counter() - t_start}
-            rep = build_report(out, df, summary, chosen, objectives)
-            files.update({k: Path(v) for k, v in vars(rep).items() if isinstance(v, str | Path)})
-        summary["timings_s"] = {"evaluation": t_eval, "total": time.perf_counter() - t_start}
-        atomic_write_text(files["summary"],
-                          json.dumps(summary, indent=2, default=_json_default) + "\n")
-    except OSError as exc:
-        raise _output_error(out, exc) from None
-    return SearchResult(out_dir=out, designs=df, summary=summary, files=files)
+
+def _journal_file(out: Path | None, name: str) -> Path | None:
+    return None if out is None else out / name
+
+
+def _optuna(study, space, spec, out: Path | None, key: str, progress_stream):
+    """The optuna search's rows and counts; its trials kept in ``out``, or in a temporary folder."""
+    from .optuna_search import run_optuna
+
+    bar = Progress(study.config.search.trials, progress_stream, label="trials")
+    try:
+        if out is not None:
+            return run_optuna(study, space, spec, out, key, progress=bar)
+        with tempfile.TemporaryDirectory(prefix="sbwopt-optuna-") as tmp:
+            rows, info = run_optuna(study, space, spec, Path(tmp), key, progress=bar)
+        return rows, {**info, "storage": None}
+    finally:
+        bar.close()
 
 
 def _feasible(df: pd.DataFrame, study, objectives) -> np.ndarray:
     """Rated, within every constraint, no failed solve, every objective finite."""
     ok = df["rated"].astype(bool).to_numpy() & study.satisfies_constraints(df)
-    failed = df["status"].str.split(";").map(
-        lambda parts: any(x.split(":", 1)[0] == SOLVER_FAILED for x in parts))
+    failed = (
+        df["status"]
+        .str.split(";")
+        .map(lambda parts: any(x.split(":", 1)[0] == SOLVER_FAILED for x in parts))
+    )
     ok &= ~failed.to_numpy(bool)
     ok &= np.isfinite(df[list(objectives)].to_numpy(float)).all(axis=1)
     return ok
-
-
-def _output_error(out: Path, exc: OSError) -> InputFileError:
-    reason = exc.strerror or type(exc).__name__
-    if exc.errno == errno.ENOSPC:
-        fix = "free disk space and run again; finished evaluations are kept"
-    else:
-        fix = "make the output folder writable or choose another one"
-    return InputFileError(f"cannot write the results ({reason})", str(out), fix)
-
-
-#: result files a search writes into its output folder (the report's figures included)
-OUTPUT_FILES = ("designs.csv", "pareto.csv", "summary.json", "evaluations.jsonl",
-                "exhaustive.jsonl", "optuna.db", "report.html", "pareto_pairs.png",
-                "energy_bars.png", "torque_time.png", "torque_rate.png")
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    return path == folder or folder in path.parents
-
-
-def check_output_folder(study, out: str | Path, where: str) -> None:
-    """Refuse an output folder that overlaps the study's inputs.
-
-    The folder (symlinks resolved) may not be, or contain, the folder of a
-    problem trace, a catalogue or the study file; it may not lie inside the
-    folder of a problem trace; and no result file written into it may match
-    a ``problems`` or ``catalogs`` pattern of the study.  Otherwise a later
-    run would read results as inputs, or a search would write over them.
-
-    Raises
-    ------
-    InputFileError
-        Naming ``where`` (the ``output`` key or the folder given).
-    """
-    o = Path(os.path.realpath(out))
-    inputs = ([("problem trace", Path(p)) for p in study.problem_paths]
-              + [("catalogue", Path(p)) for p in study.catalog_paths]
-              + [("study file", Path(study.path))])
-    reason = None
-    for kind, file in inputs:
-        folder = Path(os.path.realpath(file)).parent
-        if _inside(folder, o):
-            verb = "holds" if folder == o else "contains"
-            reason = f"{verb} the {kind} {Path(file).name[:60]}"
-        elif kind == "problem trace" and _inside(o, folder):
-            reason = f"is inside the folder of the problem trace {Path(file).name[:60]}"
-        if reason:
-            break
-    if reason is None:
-        base = Path(os.path.realpath(study.directory))
-        texts = [("problems", e.path) for e in study.config.problems] + \
-                [("catalogs", t) for t in study.config.catalogs]
-        for key, text in texts:
-            pattern = os.path.normpath(base / text)
-            hit = next((n for n in OUTPUT_FILES
-                        if fnmatch.fnmatchcase(str(o / n), pattern)), None)
-            if hit is not None:
-                reason = f"would receive {hit}, which the {key} pattern {str(text)[:60]!r} matches"
-                break
-    if reason is not None:
-        raise InputFileError(f"the output folder {o} {reason}: outputs may not overlap the "
-                             "study's inputs", where,
-                             "choose an output folder apart from the problem, catalogue and "
-                             "study folders, e.g. out/<name>")
-
-
-def _prepare_output(study, out_dir) -> Path:
-    """The output folder, checked and created."""
-    given = out_dir is not None
-    out = Path(out_dir) if given else Path(study.output_dir)
-    where = str(out) if given else study.where("output")
-    check_output_folder(study, out, where)
-    if out.exists() and not out.is_dir():
-        raise InputFileError(f"the output folder {out} is not a folder", where,
-                             "name a folder; it is created if missing")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputFileError(f"cannot create the output folder {out} "
-                             f"({exc.strerror or type(exc).__name__})", where,
-                             "choose a folder you can write to") from None
-    return out
 
 
 #: objectives are compared at this many significant digits, the precision the allocation
@@ -460,12 +487,14 @@ def _demand_scales(study) -> dict[str, float]:
     """
     w = np.asarray(study.problem_weights, float)
     w = w / w.sum()
-    tau2 = float(sum(wi * np.mean(tr.torque_nm ** 2) for wi, tr in zip(w, study.traces,
-                                                                        strict=True)))
+    tau2 = float(
+        sum(wi * np.mean(tr.torque_nm**2) for wi, tr in zip(w, study.traces, strict=True))
+    )
     power = [np.abs(tr.mechanical_power_w) for tr in study.traces]
     p_mean = float(sum(wi * np.mean(p) for wi, p in zip(w, power, strict=True)))
-    energy = float(sum(wi * trapezoid(p, tr.dt_s)
-                       for wi, p, tr in zip(w, power, study.traces, strict=True)))
+    energy = float(
+        sum(wi * trapezoid(p, tr.dt_s) for wi, p, tr in zip(w, power, study.traces, strict=True))
+    )
     scales = {"nm2": tau2, "nm": np.sqrt(tau2), "j": energy, "w": p_mean, "pct": 100.0}
     return {k: (v if np.isfinite(v) and v > 0 else 1.0) for k, v in scales.items()}
 
@@ -521,29 +550,69 @@ def comparable(values: np.ndarray, floors: np.ndarray) -> np.ndarray:
 EXACT_FRONT_LIMIT = 20_000
 
 
-def _exhaustive(study, space, spec, journal_path: Path, key: str, workers, scheduler,
-                progress_stream):
-    """Evaluate every design not yet in the journal; rows of all of them."""
+@dataclass(frozen=True)
+class _Evaluation:
+    """Rows of every design evaluated, and how the run went."""
+
+    rows: list[dict[str, Any]]
+    evaluated: int  # designs evaluated by this run
+    resumed: int  # designs taken from the journal
+    executor: str  # "inline", "processes", "dask", or "none" (nothing to evaluate)
+    workers: int
+
+
+class _MemoryJournal:
+    """The :class:`~sbwopt.search.journal.Journal` interface, kept in memory (a run without one)."""
+
+    def __init__(self) -> None:
+        self._groups: dict[str, list[dict[str, Any]]] = {}
+
+    def done(self, group: str) -> bool:
+        return group in self._groups
+
+    def append(self, group: str, rows: list[dict[str, Any]]) -> None:
+        self._groups[group] = rows
+
+    def rows(self) -> list[dict[str, Any]]:
+        return [r for rows in self._groups.values() for r in rows]
+
+    def __enter__(self) -> _MemoryJournal:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pass
+
+
+def _exhaustive(
+    study, space, spec, journal_path: Path | None, key: str, workers, scheduler, progress_stream
+) -> _Evaluation:
+    """Evaluate every design not yet in the journal (all of them without one)."""
     if workers is None and scheduler is None and spec.strategy == "heuristic":
         # the heuristic costs ~0.1 ms per design and problem: starting worker processes
         # (a second or two each) would take longer than the work
         samples = sum(tr.n for tr in study.traces)
         if len(space) * samples < 5e7:
             workers = 1
-    tasks = [GroupTask(_group_key(g.spring, g.brake), g.spring, g.brake, tuple(g.motors),
-                       tuple(g.indices)) for g in space.by_spring_brake()]
-    expected = {t.key: [(int(i), d.design_id) for i, d in zip(t.indices,
-                                                             space.designs(t.indices),
-                                                             strict=True)]
-                for t in tasks}
-    with Journal(journal_path, key, expected) as journal:
+    tasks = [
+        GroupTask(
+            _group_key(g.spring, g.brake), g.spring, g.brake, tuple(g.motors), tuple(g.indices)
+        )
+        for g in space.by_spring_brake()
+    ]
+    expected = {
+        t.key: [
+            (int(i), d.design_id) for i, d in zip(t.indices, space.designs(t.indices), strict=True)
+        ]
+        for t in tasks
+    }
+    store = _MemoryJournal() if journal_path is None else Journal(journal_path, key, expected)
+    with store as journal:
         pending = [t for t in tasks if not journal.done(t.key)]
         n_pending = sum(len(t.indices) for t in pending)
         resumed = sum(len(t.indices) for t in tasks) - n_pending
         kind, n_workers = "none", 0
         if pending:
-            executor = make_executor(study.traces, study.problem_weights, spec, workers,
-                                     scheduler)
+            executor = make_executor(study.traces, study.problem_weights, spec, workers, scheduler)
             bar = Progress(n_pending, progress_stream, label="designs")
             try:
                 for gkey, rows in executor.run(pending):
@@ -553,7 +622,7 @@ def _exhaustive(study, space, spec, journal_path: Path, key: str, workers, sched
                 bar.close()
                 executor.close()
             kind, n_workers = executor.kind, executor.workers
-        return journal.rows(), n_pending, resumed, kind, n_workers
+        return _Evaluation(journal.rows(), n_pending, resumed, kind, n_workers)
 
 
 def _hypervolume_share(study, found_rows, exact_rows, floors) -> dict[str, Any]:
@@ -577,24 +646,10 @@ def _hypervolume_share(study, found_rows, exact_rows, floors) -> dict[str, Any]:
     ref = np.full(len(obj), 1.1)
     hv_ex = hypervolume((ex - lo) / span, ref)
     hv_fo = hypervolume(np.minimum((fo - lo) / span, ref), ref) if len(fo) else 0.0
-    return {"designs": len(exact_rows), "exact_front": int(len(ex)), "found_front": int(len(fo)),
-            "hypervolume_share": float(hv_fo / hv_ex) if hv_ex > 0 else None,
-            "reference_point": "1.1 × the exact front's range per objective"}
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-def _allocate_chosen(study, spec: AllocationSpec, space, design_id: str):
-    from ..allocation import allocate_heuristic, allocate_optimal
-
-    design = space.design_at(space.index_of(design_id))
-    if spec.strategy == "heuristic":
-        return [allocate_heuristic(design, tr) for tr in study.traces]
-    return [allocate_optimal(design, tr, spec.pi_max_nm2, method=spec.method)
-            for tr in study.traces]
+    return {
+        "designs": len(exact_rows),
+        "exact_front": int(len(ex)),
+        "found_front": int(len(fo)),
+        "hypervolume_share": float(hv_fo / hv_ex) if hv_ex > 0 else None,
+        "reference_point": "1.1 × the exact front's range per objective",
+    }

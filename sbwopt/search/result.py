@@ -1,0 +1,395 @@
+"""The result of a catalogue search, and writing it to an output folder.
+
+:func:`sbwopt.search.run.run_search` computes a :class:`SearchResult` in
+memory; :meth:`SearchResult.write` is the separate step that puts
+``designs.csv``, ``pareto.csv``, ``summary.json`` and the report in a folder.
+:class:`OutputFolder` is a folder checked against the study's inputs, created
+and locked, so that one search at a time evaluates, journals and writes there.
+"""
+
+from __future__ import annotations
+
+import errno
+import fnmatch
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, cast
+
+import numpy as np
+import pandas as pd
+
+from .._io import atomic_write_text
+from ..errors import InputFileError, UsageError
+from ..metrics import METRIC_NAMES
+
+if TYPE_CHECKING:
+    from ..allocation import AllocationResult
+    from ..study import Study
+    from .evaluate import AllocationSpec
+
+__all__ = [
+    "SearchResult",
+    "OutputFolder",
+    "DESIGN_COLUMNS",
+    "TAIL_COLUMNS",
+    "OUTPUT_FILES",
+    "check_output_folder",
+]
+
+#: first columns of designs.csv; the metrics (``METRIC_NAMES`` order) and
+#: :data:`TAIL_COLUMNS` follow
+DESIGN_COLUMNS = (
+    "design_id",
+    "spring_id",
+    "brake_id",
+    "motor_id",
+    "spring_rate_nm_per_rad",
+    "feasible",
+    "pareto",
+)
+#: last columns of designs.csv: how each design's evaluation went
+TAIL_COLUMNS = ("rated", "pi_budget_met", "status", "violations", "design_index")
+#: every column of designs.csv and pareto.csv, in order
+ALL_COLUMNS = (*DESIGN_COLUMNS, *METRIC_NAMES, *TAIL_COLUMNS)
+
+#: result files a search writes into its output folder (the report's figures included)
+OUTPUT_FILES = (
+    "designs.csv",
+    "pareto.csv",
+    "summary.json",
+    "evaluations.jsonl",
+    "exhaustive.jsonl",
+    "optuna.db",
+    "report.html",
+    "pareto_pairs.png",
+    "energy_bars.png",
+    "torque_time.png",
+    "torque_rate.png",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class SearchResult:
+    """What a catalogue search found: every design, the front and a summary.
+
+    Attributes
+    ----------
+    designs : DataFrame
+        One row per evaluated design, in design-space order, with the columns
+        of ``designs.csv``: ``design_id``, ``spring_id``, ``brake_id``,
+        ``motor_id`` (empty where absent), ``spring_rate_nm_per_rad`` (N·m/rad),
+        ``feasible``, ``pareto``, every metric (``pi_nm2`` in (N·m)², energies
+        in J, ...), then ``rated``, ``pi_budget_met``, ``status``,
+        ``violations`` and ``design_index``.
+    summary : dict
+        What ``summary.json`` holds: the study, objectives, constraints,
+        allocation, search, problems, counts, executor, comparison floors,
+        the front's design ids, where the thesis's designs stand, solver
+        statuses, the chosen design (the one the report's time series show)
+        and timings in seconds.
+    study : Study
+        The study that was searched (the report allocates its chosen design
+        on the study's problems again).
+    """
+
+    designs: pd.DataFrame
+    summary: dict[str, Any]
+    study: Study = field(repr=False)
+    spec: AllocationSpec = field(repr=False)
+
+    @property
+    def front(self) -> pd.DataFrame:
+        """The non-dominated feasible designs: the rows of :attr:`designs` with ``pareto`` true.
+
+        The columns are those of ``designs`` (and of ``pareto.csv``); the index
+        is the row's position in ``designs``.
+        """
+        return self.designs[self.designs["pareto"].to_numpy(bool)]
+
+    def __repr__(self) -> str:
+        c = self.summary.get("counts", {})
+        return (
+            f"SearchResult(study={self.summary.get('study', {}).get('name')!r}, "
+            f"designs={len(self.designs)}, feasible={c.get('feasible')}, "
+            f"front={len(self.front)})"
+        )
+
+    @property
+    def objectives(self) -> list[str]:
+        """The study's objectives (all minimised)."""
+        return list(self.summary["objectives"])
+
+    def allocations(self, design_id: str | None = None) -> list[AllocationResult]:
+        """One design's allocation on every problem of the study, in problem order.
+
+        Parameters
+        ----------
+        design_id : str, optional
+            A ``design_id`` of :attr:`designs` (default: the summary's chosen design).
+
+        Raises
+        ------
+        UsageError
+            For an id that is not in :attr:`designs`, or no design to choose.
+        """
+        from ..allocation import allocate
+        from .space import DesignSpace
+
+        did = self._chosen(design_id)
+        if did is None:
+            raise UsageError(
+                "the front is empty, so no design is chosen",
+                "design_id",
+                "give a design_id from designs",
+            )
+        space = DesignSpace.from_study(self.study)
+        design = space.design_at(space.index_of(did))
+        spec = self.spec
+        kw: dict[str, Any] = {}
+        if spec.strategy == "optimal":
+            kw = {"pi_max_nm2": spec.pi_max_nm2, "method": spec.method}
+        strategy = cast(Literal["heuristic", "optimal"], spec.strategy)
+        return [allocate(design, tr, strategy, **kw) for tr in self.study.traces]
+
+    def _chosen(self, design_id: str | None) -> str | None:
+        if design_id is None:
+            chosen = self.summary.get("chosen_design")
+            return None if chosen is None else str(chosen)
+        if not isinstance(design_id, str) or design_id not in set(self.designs["design_id"]):
+            shown = str(design_id)
+            shown = shown if len(shown) <= 60 else shown[:57] + "..."
+            raise UsageError(
+                f"design {shown!r} is not in the study's design space",
+                "design_id",
+                "give a design_id from designs",
+            )
+        return design_id
+
+    def write(
+        self,
+        directory: str | Path | OutputFolder,
+        *,
+        report: bool = True,
+        design_id: str | None = None,
+    ) -> dict[str, Path]:
+        """Write ``designs.csv``, ``pareto.csv``, ``summary.json`` and the report.
+
+        Each file is written atomically (an existing file is replaced whole or
+        left as it was).  ``summary.json`` holds :attr:`summary`, with
+        ``chosen_design`` set to ``design_id`` where one is given.
+
+        Parameters
+        ----------
+        directory : str, Path or OutputFolder
+            The output folder.  A path is checked as
+            :func:`check_output_folder` does, created if missing and locked
+            while writing; an :class:`OutputFolder` already held is used as it is.
+        report : bool
+            Also write ``report.html`` and its figures (``pareto_pairs.png``,
+            ``energy_bars.png``, ``torque_time.png``, ``torque_rate.png``).
+            Skipped when the front is empty.
+        design_id : str, optional
+            The design whose time series the report shows (default: the
+            summary's ``chosen_design``).
+
+        Returns
+        -------
+        dict of str to Path
+            ``designs``, ``pareto``, ``summary`` and, with the report, ``html``
+            and each figure drawn.
+
+        Raises
+        ------
+        UsageError
+            For a ``design_id`` not in :attr:`designs`, or a folder another
+            search holds.
+        InputFileError
+            For a folder that overlaps the study's inputs, is a file or cannot
+            be written (no permission, full disk).
+        """
+        chosen_id = self._chosen(design_id)
+        if isinstance(directory, OutputFolder) and directory.held:
+            return self._write(directory.path, report, chosen_id)
+        folder = (
+            directory
+            if isinstance(directory, OutputFolder)
+            else OutputFolder(self.study, directory)
+        )
+        with folder:
+            return self._write(folder.path, report, chosen_id)
+
+    def _write(self, out: Path, report: bool, chosen_id: str | None) -> dict[str, Path]:
+        summary = {**self.summary, "chosen_design": chosen_id}
+        files = {
+            "designs": out / "designs.csv",
+            "pareto": out / "pareto.csv",
+            "summary": out / "summary.json",
+        }
+        try:
+            atomic_write_text(files["designs"], _csv(self.designs))
+            atomic_write_text(files["pareto"], _csv(self.front))
+            if report and chosen_id is not None:
+                from ..report.study_report import build_report
+
+                rep = build_report(
+                    out, self.designs, summary, self.allocations(chosen_id), self.objectives
+                )
+                files.update(
+                    {k: Path(v) for k, v in vars(rep).items() if isinstance(v, str | Path)}
+                )
+            atomic_write_text(
+                files["summary"], json.dumps(summary, indent=2, default=_json_default) + "\n"
+            )
+        except OSError as exc:
+            raise _output_error(out, exc) from None
+        return files
+
+
+def _csv(df: pd.DataFrame) -> str:
+    return df.to_csv(index=False, float_format="%.10g", lineterminator="\n")
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _output_error(out: Path, exc: OSError) -> InputFileError:
+    reason = exc.strerror or type(exc).__name__
+    if exc.errno == errno.ENOSPC:
+        fix = "free disk space and run again; finished evaluations are kept"
+    else:
+        fix = "make the output folder writable or choose another one"
+    return InputFileError(f"cannot write the results ({reason})", str(out), fix)
+
+
+# ------------------------------------------------------------------ the output folder
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_output_folder(study: Study, out: str | Path, where: str) -> None:
+    """Refuse an output folder that overlaps the study's inputs.
+
+    The folder (symlinks resolved) may not be, or contain, the folder of a
+    problem trace, a catalogue or the study file; it may not lie inside the
+    folder of a problem trace; and no result file written into it may match
+    a ``problems`` or ``catalogs`` pattern of the study.  Otherwise a later
+    run would read results as inputs, or a search would write over them.
+
+    Raises
+    ------
+    InputFileError
+        Naming ``where`` (the ``output`` key or the folder given).
+    """
+    o = Path(os.path.realpath(out))
+    inputs = (
+        [("problem trace", Path(p)) for p in study.problem_paths]
+        + [("catalogue", Path(p)) for p in study.catalog_paths]
+        + [("study file", Path(study.path))]
+    )
+    reason = None
+    for kind, file in inputs:
+        folder = Path(os.path.realpath(file)).parent
+        if _inside(folder, o):
+            verb = "holds" if folder == o else "contains"
+            reason = f"{verb} the {kind} {Path(file).name[:60]}"
+        elif kind == "problem trace" and _inside(o, folder):
+            reason = f"is inside the folder of the problem trace {Path(file).name[:60]}"
+        if reason:
+            break
+    if reason is None:
+        base = Path(os.path.realpath(study.directory))
+        texts = [("problems", e.path) for e in study.config.problems] + [
+            ("catalogs", t) for t in study.config.catalogs
+        ]
+        for key, text in texts:
+            pattern = os.path.normpath(base / text)
+            hit = next((n for n in OUTPUT_FILES if fnmatch.fnmatchcase(str(o / n), pattern)), None)
+            if hit is not None:
+                reason = f"would receive {hit}, which the {key} pattern {str(text)[:60]!r} matches"
+                break
+    if reason is not None:
+        raise InputFileError(
+            f"the output folder {o} {reason}: outputs may not overlap the study's inputs",
+            where,
+            "choose an output folder apart from the problem, catalogue and "
+            "study folders, e.g. out/<name>",
+        )
+
+
+class OutputFolder:
+    """A study's output folder: checked against its inputs, created, and locked while held.
+
+    One search at a time may hold a folder (an advisory lock the operating
+    system drops when the process dies).  Use as a context manager:
+
+    >>> with OutputFolder(study, "out/thesis") as folder:        # doctest: +SKIP
+    ...     result = run_search(study, journal=folder)
+    ...     result.write(folder)
+
+    Parameters
+    ----------
+    study : Study
+        The study whose results go there.
+    path : str or Path, optional
+        The folder (default: the study's ``output``, else ``out/<name>`` beside it).
+    where : str, optional
+        How messages name the folder (default: the folder given, or the
+        study's ``output`` key).
+
+    Raises
+    ------
+    InputFileError
+        On entry, for a folder that overlaps the study's inputs
+        (:func:`check_output_folder`), is a file, or cannot be created or locked.
+    UsageError
+        On entry, if another search holds the folder.
+    """
+
+    def __init__(self, study: Study, path: str | Path | None = None, where: str | None = None):
+        given = path is not None
+        self.path = Path(path) if path is not None else Path(study.output_dir)
+        self.where = where or (str(self.path) if given else study.where("output"))
+        self.study = study
+        self._lock: Any = None
+
+    def __enter__(self) -> OutputFolder:
+        from .journal import lock_output
+
+        out, where = self.path, self.where
+        check_output_folder(self.study, out, where)
+        if out.exists() and not out.is_dir():
+            raise InputFileError(
+                f"the output folder {out} is not a folder",
+                where,
+                "name a folder; it is created if missing",
+            )
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputFileError(
+                f"cannot create the output folder {out} ({exc.strerror or type(exc).__name__})",
+                where,
+                "choose a folder you can write to",
+            ) from None
+        self._lock = lock_output(out)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._lock is not None:
+            lock, self._lock = self._lock, None
+            lock.release()
+
+    @property
+    def held(self) -> bool:
+        """Whether this object holds the folder's lock now."""
+        return self._lock is not None
+
+    def __repr__(self) -> str:
+        return f"OutputFolder({str(self.path)!r}, held={self.held})"
