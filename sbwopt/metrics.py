@@ -17,7 +17,6 @@ peaks are maxima.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -28,39 +27,68 @@ __all__ = ["Metrics", "METRIC_NAMES", "ON_CURRENT_A", "trapezoid", "compute_metr
 ON_CURRENT_A = 1e-6
 
 
-@dataclass(frozen=True)
-class Metrics:
+#: every metric name, in report order (docs/allocation.md, "Metrics")
+METRIC_NAMES: tuple[str, ...] = (
+    "pi_nm2", "energy_j", "motor_energy_j", "brake_energy_j",
+    "peak_spring_torque_nm", "peak_brake_torque_nm", "peak_motor_torque_nm",
+    "peak_sbw_torque_nm", "peak_brake_current_a", "peak_motor_current_a",
+    "peak_brake_power_w", "peak_motor_power_w", "rms_motor_torque_nm",
+    "brake_on_pct", "motor_on_pct", "cost_usd", "mass_kg",
+)
+
+
+class Metrics(dict[str, float]):
     """The metrics of docs/allocation.md for one trace or aggregated over several.
 
-    Every field carries its unit in its name.  Parts absent from the design
-    contribute zeros.
+    A read-only ``dict`` from metric name to value (so ``m["energy_j"]``,
+    ``dict(m)`` and ``json.dumps(m)`` work) whose values are also attributes
+    (``m.energy_j``).  Every name carries its unit; parts absent from the
+    design contribute zeros.  Build it with every name of :data:`METRIC_NAMES`
+    as a keyword.
+
+    Raises
+    ------
+    TypeError
+        If a name is missing or unknown, or on any attempt to change it.
     """
 
-    pi_nm2: float
-    energy_j: float
-    motor_energy_j: float
-    brake_energy_j: float
-    peak_spring_torque_nm: float
-    peak_brake_torque_nm: float
-    peak_motor_torque_nm: float
-    peak_sbw_torque_nm: float
-    peak_brake_current_a: float
-    peak_motor_current_a: float
-    peak_brake_power_w: float
-    peak_motor_power_w: float
-    rms_motor_torque_nm: float
-    brake_on_pct: float
-    motor_on_pct: float
-    cost_usd: float
-    mass_kg: float
+    __slots__ = ()
+
+    def __init__(self, **values: float):
+        missing = [k for k in METRIC_NAMES if k not in values]
+        unknown = [k for k in values if k not in METRIC_NAMES]
+        if missing or unknown:
+            raise TypeError(f"Metrics needs exactly the names of METRIC_NAMES; missing "
+                            f"{missing}, unknown {unknown}")
+        super().__init__((k, float(values[k])) for k in METRIC_NAMES)
+
+    def __getattr__(self, name: str) -> float:
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(f"'Metrics' has no metric {name!r}") from None
+
+    def _read_only(self, *args: object, **kwargs: object) -> None:
+        raise TypeError("Metrics is read-only; build a new one instead")
+
+    # a read-only mapping: every mutator raises (the signatures differ from dict's)
+    __setitem__ = __delitem__ = __setattr__ = __delattr__ = _read_only
+    clear = pop = popitem = setdefault = update = __ior__ = _read_only  # type: ignore[assignment]
+
+    def __reduce__(self):
+        return (_rebuild_metrics, (dict(self),))
+
+    def __repr__(self) -> str:
+        return "Metrics(" + ", ".join(f"{k}={v!r}" for k, v in self.items()) + ")"
 
     def to_dict(self) -> dict[str, float]:
         """The metrics as a plain ``{name: float}`` dict."""
-        return {k: float(v) for k, v in asdict(self).items()}
+        return dict(self)
 
 
-#: every metric name, in report order
-METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in fields(Metrics))
+def _rebuild_metrics(values: dict[str, float]) -> Metrics:
+    return Metrics(**values)
+
 
 #: how each metric aggregates over traces
 _MEAN = {"pi_nm2", "energy_j", "motor_energy_j", "brake_energy_j", "brake_on_pct",

@@ -67,3 +67,21 @@ def test_aggregation_rejects_bad_weights():
         aggregate_metrics([_m(), _m()], weights=[1, -1])
     with pytest.raises(ValueError):
         aggregate_metrics([])
+
+
+def test_metrics_are_a_read_only_dict_with_attributes():
+    import json
+    import pickle
+
+    m = _m(energy_j=2.5, pi_nm2=1e-3)
+    assert isinstance(m, dict) and list(m) == list(METRIC_NAMES)
+    assert m["energy_j"] == m.energy_j and json.loads(json.dumps(m)) == dict(m)
+    assert pickle.loads(pickle.dumps(m)) == m
+    for change in (lambda: m.__setitem__("energy_j", 0.0), lambda: m.update(energy_j=0.0),
+                   lambda: setattr(m, "energy_j", 0.0), lambda: m.pop("energy_j")):
+        with pytest.raises(TypeError, match="read-only"):
+            change()
+    with pytest.raises(TypeError, match="missing"):
+        Metrics(energy_j=1.0)
+    with pytest.raises(AttributeError):
+        _ = m.energy_kwh
