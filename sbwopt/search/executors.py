@@ -231,7 +231,7 @@ class DaskExecutor:
             from distributed import Client
         except ImportError:
             raise UsageError("evaluation on a Dask cluster needs the 'distributed' package",
-                             "--scheduler", "pip install 'sbwopt[dask]'") from None
+                             "scheduler", "pip install 'sbwopt[dask]'") from None
         if isinstance(scheduler, Client):
             self._client, self._own = scheduler, False
             self._address = str(getattr(getattr(scheduler, "scheduler", None), "address",
@@ -372,7 +372,7 @@ def make_executor(traces, weights, spec, workers: int | None = None, scheduler: 
         return DaskExecutor(traces, weights, spec, scheduler)
     n = workers if workers is not None else min(2, os.cpu_count() or 1)
     if n < 1:
-        raise UsageError(f"--workers must be >= 1, got {n}", "--workers", "use e.g. --workers 2")
+        raise UsageError(f"workers must be >= 1, got {n}", "workers", "use e.g. workers=2")
     if n == 1:
         return InlineExecutor(traces, weights, spec)
     return LocalExecutor(traces, weights, spec, n)
