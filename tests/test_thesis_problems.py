@@ -93,7 +93,11 @@ def test_regenerating_a_run_reproduces_its_file_to_the_stored_precision(folder):
 
 def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_path, capsys):
     vehicle_file = folder.parent / "vehicles" / "accord-1987-assisted.yaml"
-    assert load_vehicle(vehicle_file).assist == thesis_vehicle().assist
+    shipped, mine = load_vehicle(vehicle_file), thesis_vehicle()
+    assert shipped.assist == mine.assist and shipped.friction == mine.friction
+    skip = {"name", "source", "notes"}
+    assert {k: v for k, v in shipped.model_dump().items() if k not in skip} == \
+        {k: v for k, v in mine.model_dump().items() if k not in skip}
     out = tmp_path / "run.csv"
     assert main(["simulate", "--manoeuvre", "highway-lane-change", "--speed-kph", "97",
                  "--seed", "3", "--vehicle", str(vehicle_file), "-o", str(out)]) == 0
@@ -188,3 +192,24 @@ def test_the_assist_is_what_brings_the_torque_down(folder):
     np.testing.assert_allclose(bare.lat_accel_m_s2, assisted.lat_accel_m_s2, rtol=1e-9,
                                atol=1e-9)
     assert measure(bare).peak_torque_nm > 5.5 > measure(assisted).peak_torque_nm
+
+
+def test_docs_show_the_calibration_of_the_shipped_set(root, folder):
+    import re
+
+    from sbwopt.catalog import load_catalogs
+    from sbwopt.manoeuvre.calibrate import CALIBRATION_PARAMETERS
+    from sbwopt.report.thesis_tables import fidelity, thesis_tables
+
+    doc = (root / "docs/problems.md").read_text()
+    block = re.search("<!-- BEGIN sbwopt problems calibrate -->\n(.*?)"
+                      "<!-- END sbwopt problems calibrate -->", doc, re.S)
+    assert block is not None
+    cat = load_catalogs([root / "catalogs/thesis.yaml"])
+    fid = fidelity(thesis_tables(sorted(folder.glob("*.csv")), catalog=cat))
+    assert fid.to_markdown() in block.group(1), "rerun sbwopt problems calibrate"
+    veh = thesis_vehicle()
+    for p in CALIBRATION_PARAMETERS:
+        value = getattr(getattr(veh, p.group), p.name)
+        assert p.low <= value <= p.high
+        assert f"| {p.group}.{p.name} | {value:g} | {p.unit} |" in block.group(1)

@@ -79,11 +79,13 @@ def test_energy_optimal_spring_beats_the_thesis_spring_at_speed(root):
     from sbwopt.report.thesis_tables import energy_optimal_spring_markdown
 
     cat = load_catalogs([root / "catalogs/thesis.yaml"])
-    files = sorted((root / "problems/thesis").glob("iso3888-1_64kph_run[12].csv"))
+    files = sorted((root / "problems/thesis").glob("highway-lane-change_97kph_run[12].csv"))
     text = energy_optimal_spring_markdown(files, cat, pi_max_nm2=1e-3)
-    rows = [r for r in text.splitlines() if r.startswith("| 64 km/h")]
+    rows = [r for r in text.splitlines() if r.startswith("| 97 km/h")]
     assert len(rows) == 2
     for row in rows:
         cells = [c.strip() for c in row.strip("|").split("|")]
-        e_thesis, e_best = float(cells[3]), float(cells[6])
-        assert e_best < 0.7 * e_thesis  # the 64 km/h demand wants ~0.136 N·m/deg, not 0.102
+        e_thesis, rate, e_best = float(cells[3]), float(cells[5]), float(cells[6])
+        # the 97 km/h demand's slope is about 0.23 N·m/deg, far above the thesis's 0.102
+        assert rate > 0.2
+        assert e_best < 0.6 * e_thesis

@@ -1,8 +1,9 @@
 # The vehicle of the thesis problems (problems/thesis): the 1987 Honda Accord of
-# accord-1987.yaml with the calibrated hydraulic assist switched on (docs/problems.md).
+# accord-1987.yaml with the calibrated hydraulic assist and steering friction on
+# (fitted by `sbwopt problems calibrate`, docs/problems.md).
 #   sbwopt simulate --manoeuvre iso3888-1 --speed-kph 48 --seed 1 \
 #       --vehicle problems/vehicles/accord-1987-assisted.yaml -o run1.csv
-# reproduces problems/thesis/iso3888-1_48kph_run1.csv byte for byte.
+# reproduces the numbers of problems/thesis/iso3888-1_48kph_run1.csv.
 name: Honda Accord 1987 with hydraulic assist (thesis problems)
 wheelbase_m: 2.60                          # L, Table 2 ('89 Accord: 102.4 in)
 cg_to_front_axle_m: 1.01                   # a, Table 2
@@ -25,7 +26,12 @@ assist:                                    # hydraulic power assist, on: the veh
   relief_pressure_pa: "8 MPa"              # Honda pump shut-off 7.85-8.55 MPa
   piston_area_m2: "7.5 cm**2"
   pinion_radius_m: "7.3 mm"                # 45.58 mm of rack per pinion turn
-  valve_saturation_torque_nm: 11.0         # calibrated to the thesis torques
-  boost_exponent: 3.5                      # calibrated to the thesis torques
-  speed_gain_min: 1.0                      # 1: no speed-sensitive assist
+  valve_saturation_torque_nm: 11.85        # calibrated (sbwopt problems calibrate)
+  boost_exponent: 2.474                    # calibrated
+  speed_gain_min: 0.8717                   # calibrated: 87 % of the assist at high speed
   speed_gain_ref_m_s: 20.0
+friction:                                  # Dahl friction at the handwheel (docs/model.md)
+  column_friction_nm: 0.8412               # calibrated: column bearings and joints, felt directly
+  column_stiffness_nm_per_rad: 49.18       # calibrated
+  rack_friction_nm: 0.5403                 # calibrated: rack and gear, shared by the assist
+  rack_stiffness_nm_per_rad: 30.75         # calibrated

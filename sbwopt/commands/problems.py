@@ -5,6 +5,11 @@ Writes the twelve runs of :mod:`sbwopt.manoeuvre.thesis` (4 each at 48, 64 and
 memory instead and verifies that the numbers in DIR match it to a relative 1e-9
 (never bytes: newer numpy/scipy releases move the last digits) and sit in the
 thesis envelope (exit status 2 if not).
+
+``sbwopt problems calibrate [--out DIR]`` fits the steering friction and the
+assist curve to the thesis's power flow (:mod:`sbwopt.manoeuvre.calibrate`),
+prints the chosen parameters, the residual table per speed and the envelope,
+and with ``--out`` writes the calibrated problem set and its vehicle file.
 """
 
 from __future__ import annotations
@@ -20,14 +25,25 @@ HELP = "generate the thesis demand problems (problems/thesis) and print their en
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the command."""
     p = sub.add_parser("problems", help=HELP, description=HELP + ".")
-    p.add_argument("set", metavar="SET", help="problem set to generate: thesis")
-    g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--out", metavar="DIR", help="folder to write the trace CSVs to")
+    p.add_argument("set", metavar="SET",
+                   help="thesis: generate or check the thesis problem set; calibrate: fit the "
+                        "thesis vehicle's steering friction and assist curve to the thesis's "
+                        "power flow")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--out", metavar="DIR", help="folder to write the trace CSVs to (calibrate: "
+                                                "the calibrated set and vehicle.yaml)")
     g.add_argument("--check", metavar="DIR",
                    help="verify the CSVs in DIR against a fresh generation (relative 1e-9) and the "
                    "envelope")
     p.add_argument("--vehicle", metavar="FILE",
                    help="vehicle YAML (default: the thesis Accord with the calibrated assist)")
+    p.add_argument("--max-evaluations", type=int, default=700, metavar="N",
+                   help="calibrate: candidates to score (default 700, about 0.2-0.4 s each)")
+    p.add_argument("--seed", type=int, default=1, metavar="K",
+                   help="calibrate: seed of the optimiser (default 1; fixed seed, same result)")
+    p.add_argument("--check-seeds", type=int, default=50, metavar="N",
+                   help="calibrate: also check the envelope of seeds 1..N at each speed "
+                        "(default 50; 0 skips)")
     p.set_defaults(func=run)
 
 
@@ -65,6 +81,7 @@ def envelope_table(measures) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the command."""
+    from .._validation import excerpt
     from ..manoeuvre.thesis import (
         REGENERATION_RTOL,
         THESIS_RUNS,
@@ -78,8 +95,14 @@ def run(args: argparse.Namespace) -> int:
     from ..trace import load_trace
     from ..vehicle.params import load_vehicle
 
+    if args.set == "calibrate":
+        return _calibrate(args)
     if args.set != "thesis":
-        raise UsageError(f"unknown problem set {args.set!r}", "SET", "use: thesis")
+        raise UsageError(f"unknown problem set {excerpt(args.set)}", "SET",
+                         "use: thesis or calibrate")
+    if not (args.out or args.check):
+        raise UsageError("give --out DIR or --check DIR", "problems thesis",
+                         "e.g. sbwopt problems thesis --check problems/thesis")
     vehicle = thesis_vehicle() if args.vehicle is None else load_vehicle(args.vehicle)
     if args.out:
         traces = write_thesis_problems(args.out, vehicle)
@@ -112,4 +135,115 @@ def run(args: argparse.Namespace) -> int:
                              "recalibrate the driver or the assist (docs/problems.md)")
     print(f"{folder}: {len(THESIS_RUNS)} runs match a fresh generation (relative "
           f"{REGENERATION_RTOL:g}) and sit inside the thesis envelope")
+    return 0
+
+
+def _significant(x: float, digits: int = 3) -> float:
+    """``x`` rounded to ``digits`` significant digits (the values a vehicle file carries)."""
+    return float(f"{x:.{digits}g}")
+
+
+def calibration_report(result, seed_measures: dict | None, seeds: int) -> str:
+    """The calibration's parameters, residual table, envelope and budget as Markdown."""
+    from ..manoeuvre.calibrate import CALIBRATION_PARAMETERS
+    from ..manoeuvre.thesis import envelope_violations
+
+    seeds_bad: list[str] = []
+
+    best = result.best
+    rows = ["| key | value | unit | plausible range (search bounds) | range source |",
+            "|---|---|---|---|---|"]
+    for p in CALIBRATION_PARAMETERS:
+        if p.name in result.values:
+            rows.append(f"| {p.group}.{p.name} | {result.values[p.name]:g} | {p.unit} | "
+                        f"{p.low:g}-{p.high:g} | {p.source} |")
+    fid = best.fidelity
+    text = ["Chosen parameters (rounded to the fewest significant digits, at least 3, that keep "
+            "the fit; steering ratio kept at 16):", "",
+            *rows, "", "Residuals per speed, thesis parts and heuristic:", "",
+            fid.to_markdown(), f"Objective {best.objective:.4g} (start {result.start.objective:.4g}"
+            f"); {result.evaluations} evaluations in {result.seconds:.0f} s "
+            f"({result.seconds / max(result.evaluations, 1):.2f} s each).", "",
+            "Envelope of the twelve runs:", "", envelope_table(best.measures), ""]
+    if best.violations:
+        text += [f"- outside the thesis envelope: {v}" for v in best.violations] + [""]
+    else:
+        text += ["The twelve runs sit inside the thesis envelope.", ""]
+    if seed_measures is not None:
+        seeds_bad = envelope_violations(seed_measures)
+        spans = "; ".join(
+            f"{kph} km/h: {_span(ms, 'peak_torque_nm', '.2f')} N·m, "
+            f"{_span(ms, 'peak_lat_accel_g', '.3f')} g, {_span(ms, 'peak_angle_deg', '.1f')}°"
+            for kph in sorted({r.speed_kph for r in seed_measures})
+            for ms in [[m for r, m in seed_measures.items() if r.speed_kph == kph]])
+        if seeds_bad:
+            text += [f"Seeds 1-{seeds} at each speed ({spans}): {len(seeds_bad)} envelope "
+                     "violation(s):", ""]
+            text += [f"- {v}" for v in seeds_bad] + [""]
+        else:
+            text += [f"Seeds 1-{seeds} at each speed sit inside the thesis envelope ({spans}).",
+                     ""]
+    verdict = ("meets" if fid.all_within and not best.violations and not seeds_bad
+               else "does not meet")
+    text.append(f"The calibrated set {verdict} every tolerance, ordering and envelope.")
+    return "\n".join(text) + "\n"
+
+
+def vehicle_yaml(vehicle) -> str:
+    """A vehicle file for ``vehicle`` (every key, SI values)."""
+    import yaml
+
+    return ("# calibrated by sbwopt problems calibrate (docs/problems.md)\n"
+            + yaml.safe_dump(vehicle.model_dump(), sort_keys=False))
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    """``sbwopt problems calibrate``."""
+    import sys
+
+    from .._io import atomic_write_text
+    from ..catalog import load_catalogs
+    from ..manoeuvre.calibrate import DrivenRuns, calibrate, candidate_vehicle, score, seed_runs
+    from ..manoeuvre.thesis import measure, write_thesis_problems
+    from ._common import check_range
+
+    if args.check:
+        raise UsageError("calibrate writes with --out; it has nothing to check", "--check",
+                         "drop --check")
+    if args.vehicle:
+        raise UsageError("calibrate starts from the thesis vehicle", "--vehicle",
+                         "drop --vehicle")
+    check_range(args.max_evaluations, "--max-evaluations", 1, 100_000,
+                fix="give a budget of candidates, e.g. 1000")
+    check_range(args.check_seeds, "--check-seeds", 0, 1000, fix="give e.g. 50, or 0 to skip")
+    catalog = load_catalogs(["catalogs/thesis.yaml"])
+
+    def progress(n: int, best: float) -> None:
+        if n % 50 == 0:
+            print(f"  {n} evaluations, best objective {best:.4g}", file=sys.stderr, flush=True)
+
+    from ..manoeuvre.calibrate import CALIBRATION_START
+
+    runs = DrivenRuns()
+    result = calibrate(catalog, max_evaluations=args.max_evaluations, seed=args.seed,
+                       runs=runs, start=CALIBRATION_START, local_share=0.6, progress=progress)
+    from dataclasses import replace
+
+    # the shortest rounding (3 significant digits or more) that keeps the fit
+    for digits in range(3, 18):
+        values = {k: _significant(v, digits) for k, v in result.values.items()}
+        vehicle = candidate_vehicle(values)
+        rounded = score(vehicle, runs, catalog)
+        if rounded.objective <= result.best.objective * 1.001 or digits == 17:
+            break
+    result = replace(result, values=values, vehicle=vehicle, best=rounded)
+    seed_measures = None
+    if args.check_seeds:
+        more = DrivenRuns(seed_runs(range(1, args.check_seeds + 1)))
+        seed_measures = {r: measure(t) for r, t in more.traces(vehicle).items()}
+    print(calibration_report(result, seed_measures, args.check_seeds), end="")
+    if args.out:
+        write_thesis_problems(args.out, vehicle)
+        atomic_write_text(Path(args.out) / "vehicle.yaml", vehicle_yaml(vehicle))
+        print(f"wrote the calibrated set and vehicle.yaml to {args.out}")
     return 0

@@ -28,6 +28,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--pi-max", type=float, metavar="X",
                    help="PI budget of the optimal strategy, N·m² (default: the heuristic's own "
                         "PI on each run)")
+    p.add_argument("--json", action="store_true",
+                   help="print only the power-flow comparison with the thesis (energy ratios, "
+                        "brake on-time, PIs, orderings, verdict) as JSON")
     p.add_argument("-o", "--output", metavar="FILE.md", help="also write the tables here")
     p.set_defaults(func=run)
 
@@ -39,6 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from ..report.thesis_tables import (
         comparison_markdown,
         energy_optimal_spring_markdown,
+        fidelity,
         thesis_tables,
     )
     from ._common import check_output_file, check_range
@@ -56,12 +60,22 @@ def run(args: argparse.Namespace) -> int:
                          "add --strategy optimal, or drop --pi-max")
     if args.pi_max is not None:
         check_range(args.pi_max, "--pi-max", 0.0, fix="give the PI budget in N·m², e.g. 1e-3")
+    if args.json and args.strategy != "heuristic":
+        raise UsageError("--json prints the heuristic's comparison with the thesis", "--json",
+                         "drop --strategy, or drop --json")
     if args.output:
-        check_output_file(args.output, "tables.md")
+        check_output_file(args.output, "tables.json" if args.json else "tables.md")
     cat = load_catalogs(catalogs)
     heur = thesis_tables(paths, catalog=cat, brake_id=args.brake)
-    if args.strategy == "heuristic":
-        text = heur.to_markdown()
+    if args.json:
+        import json
+
+        text = json.dumps(fidelity(heur).to_dict(), indent=2, ensure_ascii=False) + "\n"
+    elif args.strategy == "heuristic":
+        text = (heur.to_markdown() + "\n### The thesis's power flow, per speed\n\n"
+                "Energy ratios, brake-only on-time and PIs against thesis Tables 8–10 "
+                "(E = mean total electrical energy over the runs):\n\n"
+                + fidelity(heur).to_markdown())
     else:
         opt = thesis_tables(paths, catalog=cat, brake_id=args.brake, strategy="optimal",
                             pi_max_nm2=args.pi_max)

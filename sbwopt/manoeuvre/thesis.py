@@ -3,8 +3,9 @@
 The thesis drove the ISO 3888-1 double lane change at 48 and 64 km/h and a
 lane change on a state highway at 97 km/h, four runs each (s3.1.1).  These
 runs are regenerated here with the closed-loop preview driver on the thesis
-vehicle with the calibrated hydraulic assist on (``docs/problems.md``); run k
-uses seed k.  The measured envelope they must sit in (DESIGN.md s3, thesis
+vehicle with the calibrated hydraulic assist and steering friction on
+(:data:`THESIS_ASSIST`, :data:`THESIS_FRICTION`, fitted by
+``sbwopt problems calibrate``, ``docs/problems.md``); run k uses seed k.  The measured envelope they must sit in (DESIGN.md s3, thesis
 s3.1.1 and Table 4) is :data:`THESIS_ENVELOPE`.
 
 Regenerate with ``sbwopt problems thesis --out problems/thesis``.
@@ -23,11 +24,18 @@ from ..vehicle.bicycle import G0
 from ..vehicle.params import VehicleParams, default_vehicle, kph_to_m_s
 from .simulate import simulate_manoeuvre
 
-__all__ = ["ThesisRun", "Envelope", "RunMeasures", "THESIS_RUNS", "THESIS_ENVELOPE",
+__all__ = ["THESIS_ASSIST", "THESIS_FRICTION", "uncalibrated_thesis_vehicle", "ThesisRun", "Envelope", "RunMeasures", "THESIS_RUNS", "THESIS_ENVELOPE",
            "TABLE4_RATE_NM_PER_DEG", "thesis_vehicle", "thesis_trace", "write_thesis_problems",
            "measure", "regression_rate_nm_per_deg", "envelope_violations", "speed_rates",
            "REGENERATION_RTOL", "regeneration_mismatch"]
 
+#: the assist's valve curve of the thesis vehicle (``sbwopt problems calibrate``)
+THESIS_ASSIST: dict[str, float] = {"valve_saturation_torque_nm": 11.85, "boost_exponent": 2.474,
+                                   "speed_gain_min": 0.8717}
+#: the thesis vehicle's column and rack friction (``sbwopt problems calibrate``)
+THESIS_FRICTION: dict[str, float] = {
+    "column_friction_nm": 0.8412, "column_stiffness_nm_per_rad": 49.18,
+    "rack_friction_nm": 0.5403, "rack_stiffness_nm_per_rad": 30.75}
 #: Table 4: average spring slope per speed, N·m/deg
 TABLE4_RATE_NM_PER_DEG = {48: 0.102, 64: 0.129, 97: 0.280}
 #: runs per speed (thesis s3.1.1)
@@ -168,9 +176,14 @@ def measure(trace: Trace) -> RunMeasures:
         samples=trace.n, duration_s=trace.duration_s)
 
 
-def thesis_vehicle() -> VehicleParams:
-    """The thesis vehicle with the calibrated hydraulic assist on (the problems' vehicle)."""
+def uncalibrated_thesis_vehicle() -> VehicleParams:
+    """The thesis vehicle with the assist at its defaults and no friction (where a fit starts)."""
     return default_vehicle().with_assist(True)
+
+
+def thesis_vehicle() -> VehicleParams:
+    """The thesis vehicle with the calibrated assist and friction (the problems' vehicle)."""
+    return default_vehicle().with_assist(True, **THESIS_ASSIST).with_friction(**THESIS_FRICTION)
 
 
 def thesis_trace(run: ThesisRun, vehicle: VehicleParams | None = None) -> Trace:
