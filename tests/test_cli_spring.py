@@ -125,8 +125,9 @@ def test_energy_optimal_motor_only_with_budget_and_bounds(capsys, thesis_cut):
 
 
 def test_energy_optimal_table(capsys, thesis_cut):
+    # the larger BN34-35: with a spring alone the BN34-25 cannot meet 1e-3 on this cut
     code, out, _ = run(capsys, "spring", thesis_cut, "--energy-optimal", "--catalog", CAT,
-                       "--motor", BN25)
+                       "--motor", "BN34-35EN-01LH")
     assert code == 0
     names = [line.split()[0] for line in out.splitlines()]
     assert names[:3] == ["rate_nm_per_rad", "rate_nm_per_deg", "rate_source"]

@@ -265,7 +265,8 @@ def test_shipped_files_still_load():
             sorted((ROOT / "catalogs").rglob("*.csv")):
         assert len(load_catalog(path)) > 0, path
     assert load_study(ROOT / "studies" / "thesis.yaml").n_designs == 15
-    assert load_study(ROOT / "studies" / "real-parts.yaml").n_designs == 431
+    # 9 spring options x 8 brake options x 20 motor options (19 motors or none), less the empty
+    assert load_study(ROOT / "studies" / "real-parts.yaml").n_designs == 9 * 8 * 20 - 1
     for path in sorted((ROOT / "problems" / "vehicles").glob("*.yaml")):
         assert load_vehicle(path).mass_kg == 1270.0
 

@@ -162,8 +162,15 @@ def test_thesis_study_places_the_thesis_designs(root, tmp_path):
     placed = {d["short"]: d for d in res.summary["thesis_designs"]}
     assert len(placed) == 7 and all(d["in_space"] for d in placed.values())
     assert placed["S"]["on_front"]
-    # the brake alone is dominated by the spring alone: cheaper, no energy, less error
-    assert "spring-0.102" in placed["B"]["dominated_by"]
+    # with the steering's friction most of the driver's work is dissipated: the brake alone
+    # renders the feel better than the spring alone (the thesis's finding), so both are on
+    # the front, and the motor-only design is beaten by spring + a smaller motor
+    assert placed["B"]["on_front"]
+    assert placed["B"]["objectives"]["pi_nm2"] < placed["S"]["objectives"]["pi_nm2"]
+    assert "spring-0.102+BN34-35EN-01LH" in placed["M"]["dominated_by"]
+    # the thesis's energy ordering at the budget: E(S+B+M) < E(B+M) < E(S+M) < E(M)
+    e = {k: placed[k]["objectives"]["energy_j"] for k in ("S+B+M", "B+M", "S+M", "M")}
+    assert e["S+B+M"] < e["B+M"] < e["S+M"] < e["M"], e
     for d in placed.values():
         assert d["on_front"] or d["dominated_by"] or d["epsilon_to_front"] > 0
 

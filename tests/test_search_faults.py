@@ -358,8 +358,10 @@ def _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, victims: st
     line = res.assert_one_line_error(f"error: scheduler: the Dask cluster at {address}")
     records = [json.loads(x) for x in (out / "evaluations.jsonl").read_bytes().split(b"\n")
                if x.strip()][1:]
-    # the groups finished before the failure are kept (the motor-only one has 5 designs)
-    assert len(records) >= 2 and all(len(r["rows"]) in (5, 6) for r in records)
+    # the groups finished before the failure are kept: a spring/brake group holds one design
+    # per motor option (each motor or none), the group without spring and brake one fewer
+    options = len(load_study(root / "studies/real-parts.yaml").motors) + 1
+    assert len(records) >= 2 and all(len(r["rows"]) in (options - 1, options) for r in records)
     return line
 
 

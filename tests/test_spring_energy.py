@@ -130,13 +130,13 @@ def test_lord_program_brackets_the_exact_optimum(lord_run):
     """V_c ≤ min E ≤ E(k_c) ≤ V_c + envelope gap (the relaxation's certificate).
 
     Tolerances 1e-6 relative, as for the convex map; the gap itself is a few
-    per cent of the energy (the LORD curve's wiggles, up to 12.5 % of the coil
-    power at 2 N·m).
+    per cent of the energy and at most the largest relative gap between the LORD
+    map's coil power and its convex envelope (12.5 %, at 2 N·m).
     """
     res, energies = lord_run
     v_c, gap = res.convex.energy_j, res.convex.envelope_gap_j
     e_min = float(energies.min())
-    assert 0.0 < gap < 0.05 * v_c
+    assert 0.0 < gap < 0.125 * v_c
     assert v_c <= e_min * (1 + 1e-6)
     assert res.convex_exact_energy_j <= v_c + gap + 1e-6 * v_c
     assert res.convex_exact_energy_j - e_min <= gap + 1e-6 * v_c
