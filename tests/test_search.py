@@ -232,3 +232,20 @@ def test_objectives_compare_at_solver_precision():
     assert r[0, 0] == r[1, 0] == 1e-3  # both designs meet the budget: a tie, not a ranking
     assert r[2, 0] == 0.0 and np.isinf(r[2, 1])
     assert r[3, 0] == 123456789000.0 and r[3, 1] == -2.5
+
+
+def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(root, tmp_path,
+                                                                            capsys, hand_study):
+    from sbwopt.commands.pareto import thesis_power_flow
+
+    out = tmp_path / "t"
+    assert main(["pareto", str(root / "studies/thesis.yaml"), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    line = summary["thesis_power_flow"]
+    # every energy ratio, on-time and PI of the calibrated set is within its tolerance
+    assert line.startswith("15 of 15 quantities within tolerance.") and "Not reproduced" not in line
+    assert f"power flow against the thesis: {line}" in printed
+    assert "Power flow of these problems against the thesis" in (out / "report.html").read_text()
+    # a study on other problems says nothing about the thesis's power flow
+    assert thesis_power_flow(load_study(hand_study)) is None

@@ -73,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
                 "--design",
                 "give a design_id from designs.csv",
             )
+        verdict = thesis_power_flow(study)
+        if verdict is not None:
+            res.summary["thesis_power_flow"] = verdict
         res.write(folder, report=not args.no_report, design_id=args.design)
     c = res.summary["counts"]
     print(
@@ -94,8 +97,38 @@ def run(args: argparse.Namespace) -> int:
         if not entry["feasible"]:
             where += " (infeasible)"
         print(f"  thesis {entry['short']:<6} {entry['design_id']}: {where}")
+    if "thesis_power_flow" in res.summary:
+        print(f"  power flow against the thesis: {res.summary['thesis_power_flow']}")
     print(
         f"wrote {folder.path}/designs.csv, pareto.csv, summary.json"
         + ("" if args.no_report else ", report.html")
     )
     return 0
+
+
+def thesis_power_flow(study) -> str | None:
+    """One line on the thesis's power flow, for a study on exactly the thesis problem set.
+
+    With the thesis's parts and heuristic on the study's traces (``sbwopt
+    thesis-tables``): which of the thesis's energy conclusions the problems
+    reproduce, and how many of its quantities lie within tolerance.  ``None``
+    when the study's problems are not the twelve thesis runs or its catalogues
+    lack a thesis part.
+    """
+    from pathlib import Path
+
+    from ..manoeuvre.thesis import THESIS_RUNS
+    from ..report.thesis_tables import THESIS_CONFIGURATIONS, fidelity, thesis_tables
+
+    names = [Path(p).name for p in study.problem_paths]
+    if sorted(names) != sorted(r.filename for r in THESIS_RUNS):
+        return None
+    ids = {x for c in THESIS_CONFIGURATIONS for x in (c.spring_id, c.brake_id, c.motor_id) if x}
+    if not all(i in study.catalog for i in ids):
+        return None
+    speed = {r.filename: float(r.speed_kph) for r in THESIS_RUNS}
+    by_speed: dict[float, list] = {}
+    for name, trace in sorted(zip(names, study.traces, strict=True)):
+        by_speed.setdefault(speed[name], []).append(trace)
+    return fidelity(thesis_tables(traces=dict(sorted(by_speed.items())),
+                                  catalog=study.catalog)).verdict()

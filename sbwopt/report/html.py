@@ -101,6 +101,10 @@ class ReportContent:
         In page order.
     version : str
         sbwopt version.
+    thesis_power_flow : str
+        One line on how the study's problems reproduce the thesis's power flow
+        (``summary["thesis_power_flow"]``; empty where the problems are not the
+        thesis's).
     """
 
     study_name: str
@@ -119,6 +123,7 @@ class ReportContent:
     chosen_problems: pd.DataFrame
     figures: tuple[EmbeddedFigure, ...]
     version: str = ""
+    thesis_power_flow: str = ""
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -345,6 +350,10 @@ def _thesis_section(c: ReportContent) -> str:
     n_front = sum(t.on_front for t in c.thesis)
     lead = (f"<p>{n_in} of the thesis's {len(c.thesis)} designs are in this study's design "
             f"space; {n_front} of them {'is' if n_front == 1 else 'are'} on the front.</p>")
+    if c.thesis_power_flow:
+        lead += (f'<p class="note">Power flow of these problems against the thesis (its parts '
+                 f"and heuristic, Tables 8–10; <code>sbwopt thesis-tables</code>): "
+                 f"{esc(c.thesis_power_flow)}</p>")
     return lead + _table(headers, rows, kinds, classes)
 
 

@@ -364,6 +364,6 @@ def build_report(out_dir: str | Path, designs: pd.DataFrame, summary: Mapping[st
         thesis=tuple(thesis_rows), front=front, front_total=front_total,
         front_columns=front_cols, chosen_id=chosen_id,
         chosen_problems=_chosen_problems(chosen), figures=tuple(figures),
-        version=__version__)
+        version=__version__, thesis_power_flow=str(summary.get("thesis_power_flow") or ""))
     html_path = atomic_write_text(out / REPORT_FILENAMES["html"], render_report(content))
     return ReportFiles(html=html_path, **written)

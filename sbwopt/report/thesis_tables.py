@@ -432,9 +432,9 @@ class Fidelity:
         n_in = sum(r.within for r in self.rows)
         parts = [f"{n_in} of {len(self.rows)} quantities within tolerance"]
         if yes:
-            parts.append("reproduced: " + "; ".join(yes))
+            parts.append("Reproduced: " + "; ".join(yes))
         if no:
-            parts.append("not reproduced: " + "; ".join(no))
+            parts.append("Not reproduced: " + "; ".join(no))
         return ". ".join(parts) + "."
 
     def to_markdown(self) -> str:
