@@ -297,6 +297,27 @@ class CalibrationResult:
     seconds: float
 
 
+@dataclass
+class _Best:
+    """The best candidate a calibration has evaluated so far."""
+
+    objective: float = math.inf
+    x: np.ndarray | None = None
+    score: CalibrationScore | None = None
+
+    def point(self) -> np.ndarray:
+        """The best point in search coordinates (after at least one evaluation)."""
+        if self.x is None:
+            raise RuntimeError("the calibration evaluated no candidate")
+        return self.x
+
+    def best_score(self) -> CalibrationScore:
+        """The best candidate's score (after at least one evaluation)."""
+        if self.score is None:
+            raise RuntimeError("the calibration evaluated no candidate")
+        return self.score
+
+
 def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
               parameters: Sequence[CalibrationParameter] = CALIBRATION_PARAMETERS,
               runs: DrivenRuns | None = None, start: Mapping[str, float] | None = None,
@@ -344,7 +365,7 @@ def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
     base = uncalibrated_thesis_vehicle()
     params = tuple(parameters)
     start_score = score(base, runs, catalog)
-    best: dict[str, object] = {"objective": math.inf, "x": None, "score": None}
+    best = _Best()
     count = [0]
 
     class _Budget(Exception):
@@ -358,10 +379,10 @@ def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
             raise _Budget
         count[0] += 1
         s = score(candidate_vehicle(values_of(x), base), runs, catalog)
-        if s.objective < best["objective"]:
-            best.update(objective=s.objective, x=np.array(x, float), score=s)
+        if s.objective < best.objective:
+            best.objective, best.x, best.score = s.objective, np.array(x, float), s
         if progress is not None:
-            progress(count[0], float(best["objective"]))
+            progress(count[0], best.objective)
         return s.objective
 
     popsize = 8
@@ -378,7 +399,7 @@ def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
                                polish=False, tol=0.0, updating="immediate", workers=1)
         # the rest of the budget refines the best candidate locally
         lo, hi = np.array(bounds).T
-        x_best = best["x"]
+        x_best = best.point()
         simplex = np.vstack([x_best] + [np.clip(x_best + 0.05 * (hi - lo) * np.eye(len(params))[i]
                                                 * (1 if x_best[i] < 0.5 * (lo[i] + hi[i]) else -1),
                                                 lo, hi) for i in range(len(params))])
@@ -387,7 +408,7 @@ def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
                           "xatol": 1e-6, "fatol": 1e-9})
     except _Budget:
         pass
-    values = values_of(best["x"])
+    values = values_of(best.point())
     return CalibrationResult(values=values, vehicle=candidate_vehicle(values, base),
-                             best=best["score"], start=start_score, evaluations=count[0],
+                             best=best.best_score(), start=start_score, evaluations=count[0],
                              seconds=time.perf_counter() - t0)

@@ -13,6 +13,7 @@ Regenerate with ``sbwopt problems thesis --out problems/thesis``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -226,7 +227,7 @@ def write_thesis_problems(out_dir: str | Path, vehicle: VehicleParams | None = N
     return traces
 
 
-def speed_rates(measures: dict[ThesisRun, RunMeasures]) -> dict[int, float]:
+def speed_rates(measures: Mapping[ThesisRun, RunMeasures]) -> dict[int, float]:
     """Per speed, the regression rate averaged over its runs, N·m/deg."""
     speeds = sorted({run.speed_kph for run in measures})
     return {kph: float(np.mean([m.regression_rate_nm_per_deg for r, m in measures.items()

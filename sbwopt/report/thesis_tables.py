@@ -144,7 +144,7 @@ class ThesisTables:
             out.append(header)
             out.append("|" + "---|" * (len(df.columns) + 1))
             for label, row in df.iterrows():
-                cells = [_fmt(label, v) for v in row.tolist()]
+                cells = [_fmt(str(label), v) for v in row.tolist()]
                 out.append(f"| {label} | " + " | ".join(cells) + " |")
             out.append("")
             broken = [(k, v) for k, v in t.violations.items() if v]
@@ -168,7 +168,7 @@ def _fmt(label: str, v: object) -> str:
         return "-"
     if isinstance(v, bool):
         return "yes" if v else "**no**"
-    v = float(v)  # type: ignore[arg-type]
+    v = float(v)  # type: ignore[arg-type]  # a table cell here is a number, a bool or None
     if label.startswith("Performance Index"):
         return f"{v:.2e}"
     return f"{v:.2f}"
@@ -290,6 +290,8 @@ def energy_optimal_spring_markdown(paths: Sequence[str | Path], catalog: Catalog
             cfg = configs[short]
             b_id = (brake_id or cfg.brake_id) if cfg.brake_id else None
             brake = catalog.brake(b_id) if b_id else None
+            if cfg.motor_id is None:
+                raise ValueError(f"thesis design {short} has no motor")
             motor = catalog.motor(cfg.motor_id)
             best = energy_optimal_spring(runs, brake=brake, motor=motor, pi_max_nm2=pi_max_nm2)
 
