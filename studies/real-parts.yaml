@@ -9,30 +9,26 @@
 # allocation aims at 1e-3 N*m2 (0.03 N*m RMS) and is judged by its energy.  Motors must also keep
 # their continuous (RMS), peak and voltage ratings on every trace.
 #
-# Motors: the thesis's three Moog BN34 and the two real motors that can meet the constraint with
-# (nearly) every spring and brake.  13 of real-motors.csv provably cannot meet it at all:
-# with any spring and brake, a motor held to an RMS torque c leaves at least (||r*|| - c)^2 of
-# PI on a trace, where ||r*|| is the RMS of the demand the best passive share leaves over
-# (docs/vendor-catalogs.md s6-7; tests/test_real_parts.py re-checks the bound).  The
-# Magmotor C33-D-400FX passes the bound with only 6 of its 72 spring/brake options; its other
-# designs are slow to evaluate (below), and each of the 6 feasible ones is dominated by the
-# AK80-6 with the same spring and brake.  Add it back to see that (503 designs, about 8 min,
-# the same front).  `motors: all` gives the same front as well, but takes hours: a design whose
-# budget is out of reach under its motor's RMS limit is solved by the CasADi NLP, 10-30 s of CPU
-# each, and every design of the 13 is out of reach.
+# Motors: all 16 of real-motors.csv and the thesis's three Moog BN34.  A design whose PI
+# budget is out of reach under its motor's RMS limit is settled by the exact least-error
+# allocation (docs/optimal.md), as fast as any other, so nothing is gained by leaving motors out.
+# The bound tells in advance which motors cannot meet the constraint: with any spring and brake,
+# a motor held to an RMS torque c leaves at least (||r*|| - c)^2 of PI on a trace, where ||r*||
+# is the RMS of the demand the best passive share leaves over.  It rules out 9 of the 16 real
+# motors with every spring and brake (docs/vendor-catalogs.md s6-7; tests/test_real_parts.py
+# re-checks it); with motors of your own, compute it first.
 #
 #   sbwopt pareto studies/real-parts.yaml --workers 2      # results in out/real-parts/
 #
-# 9 spring options x 8 brake options x 6 motor options - 1 = 431 designs, about 25 s on 2
-# workers.  Result: docs/vendor-catalogs.md s7.
+# 9 spring options x 8 brake options x 20 motor options - 1 = 1439 designs, 30-60 s on 2
+# workers (63 s of CPU).  Result: docs/vendor-catalogs.md s7.
 name: real-parts
 problems: [../problems/thesis/*.csv]
 catalogs: [../catalogs/thesis.yaml, ../catalogs/real-parts.yaml, ../catalogs/real-motors.csv]
 design_space:
   springs: all
   brakes: all
-  motors: [BN34-25EN-01LH, BN34-35EN-01LH, BN34-45EN-01LH,
-           tmotor-AK80-6-output, magmotor-C40-A-400FX]
+  motors: all
 allocation: {strategy: optimal, pi_max_nm2: 1.0e-3}
 objectives: [cost_usd, mass_kg, energy_j, pi_nm2]
 constraints:

@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sbwopt.allocation.optimal import allocate_optimal
 from sbwopt.catalog import load_catalog, load_catalogs
+from sbwopt.design import Design
 from sbwopt.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,20 +172,23 @@ def test_estimated_costs_are_consistent(real):
         assert a.mass_kg < b.mass_kg and a.cost_usd <= b.cost_usd
 
 
-#: the real motors the study searches; the others are provably infeasible (test below), except
-#: the Magmotor C33-D, feasible with 6 of its 72 spring/brake options and dominated there
-STUDY_REAL_MOTORS = {"tmotor-AK80-6-output", "magmotor-C40-A-400FX"}
-NOT_EXCLUDED_BY_THE_BOUND = {*STUDY_REAL_MOTORS, "magmotor-C33-D-400FX"}
+#: the real motors whose continuous rating rules them out of the study with every spring and
+#: brake (the bound below): the small flat BLDCs and the Pittman servos
+EXCLUDED_BY_THE_BOUND = {
+    "maxon-651606", "maxon-651607", "maxon-651608", "maxon-651609",
+    "faulhaber-4221G018BXTH", "faulhaber-4221G024BXTH", "faulhaber-4221G048BXTH",
+    "pittman-14204S004", "pittman-14203S010",
+}
 THESIS_MOTORS = {"BN34-25EN-01LH", "BN34-35EN-01LH", "BN34-45EN-01LH"}
 
 
 def test_the_study_loads_with_the_expected_design_count():
     study = load_study(STUDY)
-    # (7 + 1 springs + none) x (6 + 1 brakes + none) x (3 + 2 motors + none) - the empty design
-    assert study.n_designs == 9 * 8 * 6 - 1 == 431
+    # (7 + 1 springs + none) x (6 + 1 brakes + none) x (16 + 3 motors + none) - the empty design
+    assert study.n_designs == 9 * 8 * 20 - 1 == 1439
     assert set(study.spring_ids) == {"spring-0.102", *load_catalog(PARTS_YAML).springs}
     assert len(study.brake_ids) == 7
-    assert set(study.motor_ids) == THESIS_MOTORS | STUDY_REAL_MOTORS
+    assert set(study.motor_ids) == THESIS_MOTORS | set(load_catalog(MOTORS_CSV).motors)
     assert len(study.traces) == 12
     assert study.objectives == ("cost_usd", "mass_kg", "energy_j", "pi_nm2")
     assert study.constraints["pi_nm2"].max == 0.01
@@ -210,29 +215,59 @@ def _passive_residual_rms(trace, spring, brake) -> float:
     return float(np.sqrt(np.mean(e**2)))
 
 
-def test_left_out_motors_cannot_meet_the_study_constraint():
-    """Why the study searches only 2 of the 16 real motors (and the C33-D is a near miss).
-
-    A motor held to an RMS torque c on a trace leaves an error of RMS at least ||r*|| − c
-    (triangle inequality), where r* is the residual of the best passive share, so the trace's
-    PI is at least max(0, ||r*|| − c)². Averaged over the study's traces (weights 1), a motor
-    whose bound exceeds the pi_nm2 <= 0.01 constraint with every spring and brake option is
-    infeasible whatever the allocation; `motors: all` would give the same front, only slower.
-    """
+@pytest.fixture(scope="module")
+def bound_study():
+    """The study, its passive residuals (spring, brake, trace) and its spring/brake options."""
     study = load_study(STUDY)
-    assert set(study.problem_weights) == {1.0}
     cat = study.catalog
     springs = [None, *cat.springs.values()]
     brakes = [None, *cat.brakes.values()]
     residual = np.array([[[_passive_residual_rms(tr, sp, br) for tr in study.traces]
                           for br in brakes] for sp in springs])      # (spring, brake, trace)
+    return study, residual, springs, brakes
+
+
+def _pi_bound(residual, motor) -> np.ndarray:
+    """Least mean PI a motor held to its continuous torque can reach, N·m² (spring, brake)."""
+    return np.mean(np.maximum(residual - motor.continuous_torque_nm, 0.0) ** 2, axis=-1)
+
+
+def test_the_bound_tells_which_motors_cannot_meet_the_study_constraint(bound_study):
+    """Which real motors the continuous rating rules out of the study in advance.
+
+    A motor held to an RMS torque c on a trace leaves an error of RMS at least ||r*|| − c
+    (triangle inequality), where r* is the residual of the best passive share, so the trace's
+    PI is at least max(0, ||r*|| − c)². Averaged over the study's traces (weights 1), a motor
+    whose bound exceeds the pi_nm2 <= 0.01 constraint with every spring and brake option is
+    infeasible whatever the allocation. The others are not excluded: the EC-4pole 32 HD, the
+    nearest, has a least bound of 0.0040 N·m² (docs/vendor-catalogs.md s7).
+    """
+    study, residual, _, _ = bound_study
+    assert set(study.problem_weights) == {1.0}
     pi_max = study.constraints["pi_nm2"].max
-    for mid, motor in load_catalog(MOTORS_CSV).motors.items():
-        c = motor.continuous_torque_nm
-        bound = np.mean(np.maximum(residual - c, 0.0) ** 2, axis=-1)
-        if mid in STUDY_REAL_MOTORS:
-            assert np.mean(bound <= pi_max) > 0.9, mid
-        elif mid in NOT_EXCLUDED_BY_THE_BOUND:
-            assert np.sum(bound <= pi_max) == 6, mid
-        else:
-            assert bound.min() > pi_max, (mid, bound.min())
+    least = {mid: _pi_bound(residual, m).min()
+             for mid, m in load_catalog(MOTORS_CSV).motors.items()}
+    assert {mid for mid, b in least.items() if b > pi_max} == EXCLUDED_BY_THE_BOUND
+    assert least["maxon-397798"] == pytest.approx(0.00396, abs=5e-5)
+    assert least["pittman-14204S004"] == pytest.approx(0.0298, abs=5e-4)   # the nearest excluded
+
+
+@pytest.mark.parametrize("mid", sorted(EXCLUDED_BY_THE_BOUND))
+def test_the_bound_is_a_lower_bound_on_the_least_error_allocation(bound_study, mid):
+    """The exact least-error allocation (an independent solver) never beats the bound.
+
+    For each excluded motor at its best spring and brake (where its bound is least), the
+    allocation with a zero PI budget (the least error under the motor's continuous rating)
+    stays at or above the bound on every trace and above the study's constraint on average,
+    so the excluded motors have no feasible design. The bound is close to tight there.
+    """
+    study, residual, springs, brakes = bound_study
+    motor = load_catalog(MOTORS_CSV).motor(mid)
+    bound = _pi_bound(residual, motor)
+    i, j = np.unravel_index(bound.argmin(), bound.shape)
+    design = Design(spring=springs[i], brake=brakes[j], motor=motor)
+    pis = np.array([allocate_optimal(design, tr, 0.0).metrics.pi_nm2 for tr in study.traces])
+    per_trace = np.maximum(residual[i, j] - motor.continuous_torque_nm, 0.0) ** 2
+    assert np.all(pis >= per_trace * (1 - 1e-9)), mid
+    assert pis.mean() > study.constraints["pi_nm2"].max
+    assert pis.mean() == pytest.approx(bound[i, j], rel=0.02)

@@ -468,7 +468,7 @@ def _alive(pid: int) -> bool:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_the_search_leaves_no_process_behind(root, tmp_path):
-    # 431 designs with the optimal allocation: many seconds of work for two workers
+    # 1439 designs with the optimal allocation: many seconds of work for two workers
     cmd = [sys.executable, "-m", "sbwopt", "pareto", str(root / "studies/real-parts.yaml"),
            "--out", str(tmp_path / "o"), "--workers", "2", "--no-report"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
