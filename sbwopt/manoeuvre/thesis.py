@@ -5,8 +5,9 @@ lane change on a state highway at 97 km/h, four runs each (s3.1.1).  These
 runs are regenerated here with the closed-loop preview driver on the thesis
 vehicle with the calibrated hydraulic assist and steering friction on
 (:data:`THESIS_ASSIST`, :data:`THESIS_FRICTION`, fitted by
-``sbwopt problems calibrate``, ``docs/problems.md``); run k uses seed k.  The measured envelope they must sit in (DESIGN.md s3, thesis
-s3.1.1 and Table 4) is :data:`THESIS_ENVELOPE`.
+``sbwopt problems calibrate``, ``docs/problems.md``); run k uses seed k.  The
+measured envelope they must sit in (thesis s3.1.1 and Table 4) is
+:data:`THESIS_ENVELOPE`.
 
 Regenerate with ``sbwopt problems thesis --out problems/thesis``.
 """
@@ -92,7 +93,7 @@ THESIS_RUNS: tuple[ThesisRun, ...] = tuple(
 
 @dataclass(frozen=True)
 class Envelope:
-    """The measured envelope of the thesis runs (DESIGN.md s3).
+    """The measured envelope of the thesis runs (thesis s3.1.1 and Table 4).
 
     Attributes
     ----------

@@ -3,9 +3,9 @@
 The thesis compared seven hand-picked designs on its measured runs, with the
 motor picked per configuration (Discussion, section 4): BN34-45 alone, BN34-35
 with the spring or the brake, BN34-25 with both; the 0.102 N·m/deg spring and
-the LORD 5 N·m brake throughout.  :func:`thesis_tables` runs the heuristic of
-DESIGN.md s7 for those designs on every run of each speed, aggregates over the
-runs (DESIGN.md s6: energies, PI and on-times are means, peaks are maxima) and
+the LORD 5 N·m brake throughout.  :func:`thesis_tables` runs the thesis's heuristic
+(docs/allocation.md) for those designs on every run of each speed, aggregates over
+the runs (energies, PI and on-times are means, peaks are maxima) and
 lays the result out as the thesis did.
 """
 

@@ -1,7 +1,7 @@
 """The reference vehicle model: linear bicycle with a steering column (thesis eqs. 2–13).
 
 States x = [p_v, p_J, θ_sw] (lateral momentum, yaw momentum, handwheel angle),
-input ω_sw, constant forward speed U, linear axle tyres (DESIGN.md s3)::
+input ω_sw, constant forward speed U, linear axle tyres (thesis eq. 10–12)::
 
     V = p_v/m,  r = p_J/J,  δ = g·θ_sw
     F_yf = C_f·(δ − (V + a·r)/U),   F_yr = C_r·(b·r − V)/U        (eqs. 3–6)
