@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from .._io import atomic_write_text
+from .._validation import excerpt
 from ..errors import InputFileError, UsageError
 from ..metrics import METRIC_NAMES
 
@@ -158,10 +159,8 @@ class SearchResult:
             chosen = self.summary.get("chosen_design")
             return None if chosen is None else str(chosen)
         if not isinstance(design_id, str) or design_id not in set(self.designs["design_id"]):
-            shown = str(design_id)
-            shown = shown if len(shown) <= 60 else shown[:57] + "..."
             raise UsageError(
-                f"design {shown!r} is not in the study's design space",
+                f"design {excerpt(design_id)} is not in the study's design space",
                 "design_id",
                 "give a design_id from designs",
             )

@@ -35,6 +35,7 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
+from .._validation import excerpt
 from ..errors import InputFileError, UsageError
 from ..metrics import trapezoid
 from .evaluate import AllocationSpec
@@ -204,10 +205,8 @@ def _check_workers(workers: Any) -> None:
     if workers is None:
         return
     if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        shown = repr(workers)
-        shown = shown if len(shown) <= 60 else shown[:57] + "..."
         raise UsageError(
-            f"must be a whole number >= 1 (or None), got {shown}",
+            f"must be a whole number >= 1 (or None), got {excerpt(workers)}",
             "workers",
             "give e.g. workers=2 for two processes, or 1 to evaluate in this process",
         )
