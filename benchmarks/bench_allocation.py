@@ -39,8 +39,9 @@ def long_trace(duration_s: float = 60.0, rate_hz: float = 1000.0, seed: int = 7)
     freqs = np.linspace(0.1, 1.0, 12)
     phases = rng.uniform(0, 2 * np.pi, freqs.size)
     amps = rng.uniform(0.5, 1.0, freqs.size)
-    angle = np.sum(amps[:, None] * np.sin(2 * np.pi * freqs[:, None] * t + phases[:, None]),
-                   axis=0)
+    angle = np.sum(
+        amps[:, None] * np.sin(2 * np.pi * freqs[:, None] * t + phases[:, None]), axis=0
+    )
     angle *= np.deg2rad(12.0) / np.sqrt(np.mean(angle**2))
     fade = np.clip(np.minimum(t, t[-1] - t) / 3.0, 0.0, 1.0)
     angle *= 0.5 - 0.5 * np.cos(np.pi * fade)  # smooth start and end: no jump in ω
@@ -64,24 +65,33 @@ def main() -> None:
     ap.add_argument("--pi-max", type=float, default=1e-3)
     args = ap.parse_args()
     cat = load_catalogs([ROOT / "catalogs/thesis.yaml"])
-    design = Design(spring=cat.spring("spring-0.102"), brake=cat.brake("LORD-RD-2069-01"),
-                    motor=cat.motor("BN34-25EN-01LH"))
+    design = Design(
+        spring=cat.spring("spring-0.102"),
+        brake=cat.brake("LORD-RD-2069-01"),
+        motor=cat.motor("BN34-25EN-01LH"),
+    )
     traces = [long_trace(), load_trace(ROOT / "problems/thesis/iso3888-1_48kph_run1.csv")]
     print(f"design {design.design_id}, pi_max {args.pi_max:g} N·m²")
-    print("| trace | samples | fast path (ms) | per 2,000 samples (ms) | CasADi (ms) | ratio | "
-          "fast E (J) | CasADi E (J) | heuristic E (J) |")
+    print(
+        "| trace | samples | fast path (ms) | per 2,000 samples (ms) | CasADi (ms) | ratio | "
+        "fast E (J) | CasADi E (J) | heuristic E (J) |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for tr in traces:
-        t_fast, fast = median_time(lambda tr=tr: allocate_optimal(design, tr, args.pi_max,
-                                                                  method="fast"),
-                                   args.repeat_fast)
-        t_nlp, nlp = median_time(lambda tr=tr: allocate_optimal(design, tr, args.pi_max,
-                                                                method="casadi"),
-                                 args.repeat_casadi)
+        t_fast, fast = median_time(
+            lambda tr=tr: allocate_optimal(design, tr, args.pi_max, method="fast"),
+            args.repeat_fast,
+        )
+        t_nlp, nlp = median_time(
+            lambda tr=tr: allocate_optimal(design, tr, args.pi_max, method="casadi"),
+            args.repeat_casadi,
+        )
         heur = allocate_heuristic(design, tr)
-        print(f"| {tr.name} | {tr.n} | {1e3 * t_fast:.1f} | {1e3 * t_fast * 2000 / tr.n:.2f} | "
-              f"{1e3 * t_nlp:.0f} | {t_nlp / t_fast:.0f}× | {fast.metrics.energy_j:.4f} | "
-              f"{nlp.metrics.energy_j:.4f} | {heur.metrics.energy_j:.4f} |")
+        print(
+            f"| {tr.name} | {tr.n} | {1e3 * t_fast:.1f} | {1e3 * t_fast * 2000 / tr.n:.2f} | "
+            f"{1e3 * t_nlp:.0f} | {t_nlp / t_fast:.0f}× | {fast.metrics.energy_j:.4f} | "
+            f"{nlp.metrics.energy_j:.4f} | {heur.metrics.energy_j:.4f} |"
+        )
 
 
 if __name__ == "__main__":

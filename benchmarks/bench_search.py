@@ -33,24 +33,43 @@ from bench_allocation import long_trace  # noqa: E402
 def catalog(n_springs: int, n_brakes: int, n_motors: int, seed: int = 1) -> dict:
     """A synthetic catalogue spread over realistic ranges."""
     rng = np.random.default_rng(seed)
-    springs = [{"id": f"S{i:03d}", "rate_nm_per_rad": float(r), "mass_kg": 0.2 + 0.05 * i,
-                "cost_usd": 1.0 + 0.5 * i}
-               for i, r in enumerate(np.linspace(2.0, 16.0, n_springs))]
+    springs = [
+        {
+            "id": f"S{i:03d}",
+            "rate_nm_per_rad": float(r),
+            "mass_kg": 0.2 + 0.05 * i,
+            "cost_usd": 1.0 + 0.5 * i,
+        }
+        for i, r in enumerate(np.linspace(2.0, 16.0, n_springs))
+    ]
     brakes = []
     for i, tb in enumerate(np.linspace(3.0, 12.0, n_brakes)):
         cur = np.array([0.0, 0.3, 0.6, 0.9, 1.2, 1.5])
         tq = tb * (1 - np.exp(-1.6 * cur)) / (1 - np.exp(-1.6 * 1.5)) + 0.02 * i
-        brakes.append({"id": f"B{i:02d}", "coil_resistance_ohm": float(rng.uniform(12, 25)),
-                       "max_current_a": 1.5,
-                       "curve": {"current_a": cur.tolist(), "torque_nm": tq.tolist()},
-                       "mass_kg": float(0.6 + 0.12 * tb), "cost_usd": float(30 + 8 * tb)})
+        brakes.append(
+            {
+                "id": f"B{i:02d}",
+                "coil_resistance_ohm": float(rng.uniform(12, 25)),
+                "max_current_a": 1.5,
+                "curve": {"current_a": cur.tolist(), "torque_nm": tq.tolist()},
+                "mass_kg": float(0.6 + 0.12 * tb),
+                "cost_usd": float(30 + 8 * tb),
+            }
+        )
     motors = []
     for i, tp in enumerate(np.geomspace(0.8, 12.0, n_motors)):
         kt = float(0.02 + 0.012 * tp * rng.uniform(0.8, 1.2))
-        motors.append({"id": f"M{i:04d}", "peak_torque_nm": float(tp),
-                       "torque_constant_nm_per_a": kt,
-                       "resistance_ohm": float(rng.uniform(0.05, 0.8)), "voltage_v": 24.0,
-                       "mass_kg": float(0.4 + 0.3 * tp), "cost_usd": float(80 + 35 * tp)})
+        motors.append(
+            {
+                "id": f"M{i:04d}",
+                "peak_torque_nm": float(tp),
+                "torque_constant_nm_per_a": kt,
+                "resistance_ohm": float(rng.uniform(0.05, 0.8)),
+                "voltage_v": 24.0,
+                "mass_kg": float(0.4 + 0.3 * tp),
+                "cost_usd": float(80 + 35 * tp),
+            }
+        )
     return {"springs": springs, "brakes": brakes, "motors": motors}
 
 
@@ -64,12 +83,17 @@ def setup(folder: Path, n_springs: int, n_brakes: int, n_motors: int, strategy: 
             # long_trace drives at 64 km/h; keep it, the speeds only name the files
             tr.save_csv(probs / f"random_{kph}kph_run{j + 1}.csv")
     (folder / "cat.yaml").write_text(yaml.safe_dump(catalog(n_springs, n_brakes, n_motors)))
-    alloc = ("{strategy: heuristic}" if strategy == "heuristic"
-             else "{strategy: optimal, pi_max_nm2: 1.0e-3}")
+    alloc = (
+        "{strategy: heuristic}"
+        if strategy == "heuristic"
+        else "{strategy: optimal, pi_max_nm2: 1.0e-3}"
+    )
     study = folder / f"study-{strategy}.yaml"
-    study.write_text(f"name: bench-{strategy}\nproblems: [problems/*.csv]\n"
-                     f"catalogs: [cat.yaml]\nallocation: {alloc}\n"
-                     "objectives: [cost_usd, mass_kg, energy_j, pi_nm2]\n")
+    study.write_text(
+        f"name: bench-{strategy}\nproblems: [problems/*.csv]\n"
+        f"catalogs: [cat.yaml]\nallocation: {alloc}\n"
+        "objectives: [cost_usd, mass_kg, energy_j, pi_nm2]\n"
+    )
     return study
 
 
@@ -79,9 +103,22 @@ def time_command(study: Path, repeat: int, workers: int) -> tuple[float, str]:
     for k in range(repeat):
         out = study.parent / f"out-{study.stem}-{k}"
         t0 = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "sbwopt", "pareto", str(study), "--out",
-                               str(out), "--workers", str(workers)], capture_output=True,
-                              text=True, check=True)
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sbwopt",
+                "pareto",
+                str(study),
+                "--out",
+                str(out),
+                "--workers",
+                str(workers),
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         times.append(time.perf_counter() - t0)
         line = proc.stdout.splitlines()[0]
     return statistics.median(times), line

@@ -37,7 +37,7 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    fit_spring([make_trace(1000)], over_weight=3.0)          # imports and cvxpy warm-up
+    fit_spring([make_trace(1000)], over_weight=3.0)  # imports and cvxpy warm-up
     print("| samples | median time (s) | peak memory (MB) | input arrays (MB) | rate (N·m/rad) |")
     print("|---|---|---|---|---|")
     for n in args.sizes:
@@ -52,8 +52,10 @@ def main() -> None:
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         inputs = 2 * 8 * n / 1e6
-        print(f"| {n} | {statistics.median(times):.3f} | {peak / 1e6:.1f} | {inputs:.0f} | "
-              f"{fit.rate_nm_per_rad:.6f} |")
+        print(
+            f"| {n} | {statistics.median(times):.3f} | {peak / 1e6:.1f} | {inputs:.0f} | "
+            f"{fit.rate_nm_per_rad:.6f} |"
+        )
 
 
 if __name__ == "__main__":

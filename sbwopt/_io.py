@@ -10,8 +10,7 @@ from pathlib import Path
 from ._yaml import MAX_YAML_BYTES, parse_yaml
 from .errors import InputFileError
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "ensure_folder", "write_error",
-           "load_yaml"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "ensure_folder", "write_error", "load_yaml"]
 
 
 def _umask() -> int:
@@ -39,7 +38,7 @@ _WRITE_FIXES: dict[int | None, str] = {
 
 def _short_path(path: str | Path) -> str:
     text = str(path)
-    return text if len(text) <= _PATH_CHARS else "..." + text[-(_PATH_CHARS - 3):]
+    return text if len(text) <= _PATH_CHARS else "..." + text[-(_PATH_CHARS - 3) :]
 
 
 def write_error(path: str | Path, exc: OSError, what: str = "cannot write") -> InputFileError:
@@ -72,13 +71,17 @@ def ensure_folder(folder: str | Path, for_path: str | Path | None = None) -> Pat
     folder = Path(folder)
     where = folder if for_path is None else for_path
     if folder.exists() and not folder.is_dir():
-        raise InputFileError(f"{_short_path(folder)} is a file, not a folder", _short_path(where),
-                             "rename that file or choose another output path")
+        raise InputFileError(
+            f"{_short_path(folder)} is a file, not a folder",
+            _short_path(where),
+            "rename that file or choose another output path",
+        )
     try:
         folder.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:        # a parent is a file
-        raise InputFileError("a part of the folder path is a file", _short_path(where),
-                             _WRITE_FIXES[errno.ENOTDIR]) from None
+    except FileExistsError:  # a parent is a file
+        raise InputFileError(
+            "a part of the folder path is a file", _short_path(where), _WRITE_FIXES[errno.ENOTDIR]
+        ) from None
     except OSError as exc:
         raise write_error(where, exc, "cannot create the folder") from None
     return folder
@@ -111,8 +114,9 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     path = Path(path)
     ensure_folder(path.parent, path)
     if path.is_dir():
-        raise InputFileError("is a folder, not a file", _short_path(path),
-                             _WRITE_FIXES[errno.EISDIR])
+        raise InputFileError(
+            "is a folder, not a file", _short_path(path), _WRITE_FIXES[errno.EISDIR]
+        )
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:40]}.", suffix=".tmp")
     except OSError as exc:
@@ -169,8 +173,11 @@ def load_yaml(path: str | Path, what: str = "YAML file") -> object:
         raise InputFileError(f"{what} not found", str(path), "check the path")
     try:
         if path.stat().st_size > MAX_YAML_BYTES:
-            raise InputFileError(f"the {what} is larger than {MAX_YAML_BYTES} bytes", str(path),
-                                 "split it into several files")
+            raise InputFileError(
+                f"the {what} is larger than {MAX_YAML_BYTES} bytes",
+                str(path),
+                "split it into several files",
+            )
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"cannot read {what} ({exc})", str(path)) from None

@@ -16,8 +16,16 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, ValidationError
 from pydantic_core import PydanticCustomError
 
-__all__ = ["StrictModel", "describe_validation_error", "first_error_loc", "excerpt",
-           "plain_number", "out_of_range", "shorten", "EXCERPT_CHARS"]
+__all__ = [
+    "StrictModel",
+    "describe_validation_error",
+    "first_error_loc",
+    "excerpt",
+    "plain_number",
+    "out_of_range",
+    "shorten",
+    "EXCERPT_CHARS",
+]
 
 #: longest excerpt of a user's value quoted in a message, characters
 EXCERPT_CHARS = 60
@@ -55,8 +63,9 @@ def out_of_range(value: float, lo: float, hi: float, unit: str) -> PydanticCusto
         The field's unit, for the message (``"must be within 0.0001..100 N*m/A"``).
     """
     span = f"{lo:g}..{hi:g} {unit}".rstrip()
-    return PydanticCustomError("out_of_range", "must be within {range}, got {got}",
-                               {"range": span, "got": excerpt(value)})
+    return PydanticCustomError(
+        "out_of_range", "must be within {range}, got {got}", {"range": span, "got": excerpt(value)}
+    )
 
 
 def shorten(text: str, limit: int = EXCERPT_CHARS) -> str:
@@ -98,8 +107,9 @@ def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
 class StrictModel(BaseModel):
     """Base of every file schema: unknown keys forbidden, frozen, validated defaults."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True,
-                              str_strip_whitespace=True)
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, validate_default=True, str_strip_whitespace=True
+    )
 
 
 _RULES = {
@@ -161,7 +171,7 @@ def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()
     err = errs[0]
     loc = tuple(err.get("loc", ()))
     if prefix and loc[: len(prefix)] == prefix:
-        loc = loc[len(prefix):]
+        loc = loc[len(prefix) :]
     key = _loc_str(loc)
     etype = err.get("type", "")
     ctx = err.get("ctx") or {}
@@ -180,7 +190,7 @@ def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()
     # pydantic prefixes messages raised in validators with "Value error, "
     for lead in ("Value error, ", "Assertion failed, "):
         if msg.startswith(lead):
-            msg = msg[len(lead):]
+            msg = msg[len(lead) :]
     return f"{key}: {msg}" if key else msg
 
 

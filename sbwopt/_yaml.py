@@ -41,8 +41,15 @@ from yaml.resolver import Resolver
 from ._validation import excerpt
 from .errors import InputFileError
 
-__all__ = ["SbwoptLoader", "parse_yaml", "MAX_ALIAS_NODES", "MAX_DEPTH", "MAX_NODES",
-           "MAX_YAML_BYTES", "MAX_INT_DIGITS"]
+__all__ = [
+    "SbwoptLoader",
+    "parse_yaml",
+    "MAX_ALIAS_NODES",
+    "MAX_DEPTH",
+    "MAX_NODES",
+    "MAX_YAML_BYTES",
+    "MAX_INT_DIGITS",
+]
 
 #: most nodes all aliases of one file may repeat together
 MAX_ALIAS_NODES = 10_000
@@ -58,9 +65,11 @@ MAX_INT_DIGITS = 18
 _DEPTH_FIX = "flatten the structure; sbwopt files need a few levels only"
 _INT = re.compile(r"[-+]?(?:0|[1-9][0-9]*)")
 #: implicit floats: a dot or an exponent is needed, so "0755" stays a string
-_FLOAT = re.compile(r"[-+]?(?:\.[0-9]+|[0-9]+\.[0-9]*)(?:[eE][-+]?[0-9]+)?"
-                    r"|[-+]?[0-9]+[eE][-+]?[0-9]+"
-                    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)")
+_FLOAT = re.compile(
+    r"[-+]?(?:\.[0-9]+|[0-9]+\.[0-9]*)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?[0-9]+[eE][-+]?[0-9]+"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)"
+)
 #: what an explicit !!float may hold
 _FLOAT_TEXT = re.compile(rf"{_FLOAT.pattern}|[-+]?[0-9]+")
 _BOOL = re.compile(r"true|True|TRUE|false|False|FALSE")
@@ -125,24 +134,30 @@ class SbwoptLoader(Composer, _EventParser, SafeConstructor, Resolver):
             node = self.anchors.get(event.anchor)
             if node is None:
                 raise yaml.composer.ComposerError(
-                    None, None, f"found undefined alias {excerpt(event.anchor)}",
-                    event.start_mark)
+                    None, None, f"found undefined alias {excerpt(event.anchor)}", event.start_mark
+                )
             size = self._sizes.get(id(node))
             if size is None:
-                raise _LimitError(f"alias {excerpt(event.anchor)} refers to a node that "
-                                  "contains it (a recursive structure)", event.start_mark,
-                                  "remove the alias")
+                raise _LimitError(
+                    f"alias {excerpt(event.anchor)} refers to a node that "
+                    "contains it (a recursive structure)",
+                    event.start_mark,
+                    "remove the alias",
+                )
             self._alias_nodes += size
             if self._alias_nodes > MAX_ALIAS_NODES:
-                raise _LimitError(f"aliases repeat more than {MAX_ALIAS_NODES} nodes",
-                                  event.start_mark, "write the values out instead of repeating "
-                                  "large structures with aliases")
+                raise _LimitError(
+                    f"aliases repeat more than {MAX_ALIAS_NODES} nodes",
+                    event.start_mark,
+                    "write the values out instead of repeating large structures with aliases",
+                )
             return node
         event = self.peek_event()
         if isinstance(event, yaml.CollectionStartEvent):
             if self._depth >= MAX_DEPTH:
-                raise _LimitError(f"nested more than {MAX_DEPTH} levels deep",
-                                  event.start_mark, _DEPTH_FIX)
+                raise _LimitError(
+                    f"nested more than {MAX_DEPTH} levels deep", event.start_mark, _DEPTH_FIX
+                )
             self._depth += 1
             try:
                 node = super().compose_node(parent, index)
@@ -152,8 +167,11 @@ class SbwoptLoader(Composer, _EventParser, SafeConstructor, Resolver):
             node = super().compose_node(parent, index)
         self._nodes += 1
         if self._nodes > MAX_NODES:
-            raise _LimitError(f"more than {MAX_NODES} nodes", node.start_mark,
-                              "split the file; a catalogue this large is better kept as CSV")
+            raise _LimitError(
+                f"more than {MAX_NODES} nodes",
+                node.start_mark,
+                "split the file; a catalogue this large is better kept as CSV",
+            )
         self._sizes[id(node)] = self._size(node)
         return node
 
@@ -173,44 +191,56 @@ class SbwoptLoader(Composer, _EventParser, SafeConstructor, Resolver):
                 try:
                     seen = key in first_line
                 except TypeError:
-                    raise ConstructorError("while constructing a mapping", node.start_mark,
-                                           "found a key that is not a scalar",
-                                           key_node.start_mark) from None
+                    raise ConstructorError(
+                        "while constructing a mapping",
+                        node.start_mark,
+                        "found a key that is not a scalar",
+                        key_node.start_mark,
+                    ) from None
                 if seen:
                     raise ConstructorError(
-                        None, None, f"duplicate key {excerpt(key)} (first on line "
-                        f"{first_line[key] + 1})", key_node.start_mark)
+                        None,
+                        None,
+                        f"duplicate key {excerpt(key)} (first on line {first_line[key] + 1})",
+                        key_node.start_mark,
+                    )
                 first_line[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
 
     def construct_yaml_int(self, node):
         text = self.construct_scalar(node)
         if not _INT.fullmatch(text):
-            raise ConstructorError(None, None, f"not a decimal integer: {excerpt(text)}",
-                                   node.start_mark)
+            raise ConstructorError(
+                None, None, f"not a decimal integer: {excerpt(text)}", node.start_mark
+            )
         if len(text.lstrip("+-")) > MAX_INT_DIGITS:
-            raise ConstructorError(None, None, f"integer with more than {MAX_INT_DIGITS} "
-                                   f"digits: {excerpt(text)}", node.start_mark)
+            raise ConstructorError(
+                None,
+                None,
+                f"integer with more than {MAX_INT_DIGITS} digits: {excerpt(text)}",
+                node.start_mark,
+            )
         return int(text)
 
     def construct_yaml_float(self, node):
         text = self.construct_scalar(node)
         if not _FLOAT_TEXT.fullmatch(text):
-            raise ConstructorError(None, None, f"not a number: {excerpt(text)}",
-                                   node.start_mark)
+            raise ConstructorError(None, None, f"not a number: {excerpt(text)}", node.start_mark)
         return float(text.lower().replace(".inf", "inf").replace(".nan", "nan"))
 
     def construct_yaml_bool(self, node):
         text = self.construct_scalar(node)
         if not _BOOL.fullmatch(text):
-            raise ConstructorError(None, None, f"not true or false: {excerpt(text)}",
-                                   node.start_mark)
+            raise ConstructorError(
+                None, None, f"not true or false: {excerpt(text)}", node.start_mark
+            )
         return text.lower() == "true"
 
 
 def _refuse_tag(loader: SbwoptLoader, node) -> None:
-    raise ConstructorError(None, None, f"the tag {excerpt(node.tag)} is not used in sbwopt files",
-                           node.start_mark)
+    raise ConstructorError(
+        None, None, f"the tag {excerpt(node.tag)} is not used in sbwopt files", node.start_mark
+    )
 
 
 def _add_constructor(tag: str, constructor: Callable[[SbwoptLoader, Node], object]) -> None:
@@ -233,10 +263,10 @@ def _whole(pattern: re.Pattern) -> re.Pattern:
 
 SbwoptLoader.add_implicit_resolver("tag:yaml.org,2002:bool", _whole(_BOOL), list("tTfF"))
 SbwoptLoader.add_implicit_resolver("tag:yaml.org,2002:int", _whole(_INT), list("-+0123456789"))
-SbwoptLoader.add_implicit_resolver("tag:yaml.org,2002:float", _whole(_FLOAT),
-                                   list("-+.0123456789"))
-SbwoptLoader.add_implicit_resolver("tag:yaml.org,2002:null", _whole(_NULL),
-                                   ["~", "n", "N", ""])
+SbwoptLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", _whole(_FLOAT), list("-+.0123456789")
+)
+SbwoptLoader.add_implicit_resolver("tag:yaml.org,2002:null", _whole(_NULL), ["~", "n", "N", ""])
 
 
 def parse_yaml(text: str, source: str, what: str = "YAML file") -> object:
@@ -264,9 +294,12 @@ def parse_yaml(text: str, source: str, what: str = "YAML file") -> object:
         line, 1-based).
     """
     if len(text) > MAX_YAML_BYTES:
-        raise InputFileError(f"the {what} has {len(text)} characters, more than the "
-                             f"{MAX_YAML_BYTES} a YAML file may have", source,
-                             "split it into several files")
+        raise InputFileError(
+            f"the {what} has {len(text)} characters, more than the "
+            f"{MAX_YAML_BYTES} a YAML file may have",
+            source,
+            "split it into several files",
+        )
     loader = None
     try:
         loader = SbwoptLoader(text)
@@ -274,11 +307,15 @@ def parse_yaml(text: str, source: str, what: str = "YAML file") -> object:
     except yaml.YAMLError as exc:
         raise _located(exc, source, text) from None
     except (ValueError, TypeError, AttributeError, OverflowError) as exc:  # defensive
-        raise InputFileError(f"YAML error: a value cannot be read ({type(exc).__name__})",
-                             source, "remove explicit tags such as !!float") from None
+        raise InputFileError(
+            f"YAML error: a value cannot be read ({type(exc).__name__})",
+            source,
+            "remove explicit tags such as !!float",
+        ) from None
     except RecursionError:  # defensive: the depth limit stops nesting long before
-        raise InputFileError(f"YAML error: nested too deep (at most {MAX_DEPTH} levels)",
-                             source, "flatten the file") from None
+        raise InputFileError(
+            f"YAML error: nested too deep (at most {MAX_DEPTH} levels)", source, "flatten the file"
+        ) from None
     finally:
         if loader is not None:
             loader.dispose()
@@ -299,13 +336,19 @@ def _located(exc: yaml.YAMLError, source: str, text: str) -> InputFileError:
     if isinstance(exc, _LimitError):
         return InputFileError(f"YAML refused: {problem}", where, exc.fix)
     if "nesting depth" in problem:  # libyaml's own limit, met first in flow style
-        return InputFileError(f"YAML refused: nested more than {MAX_DEPTH} levels deep", where,
-                              _DEPTH_FIX)
+        return InputFileError(
+            f"YAML refused: nested more than {MAX_DEPTH} levels deep", where, _DEPTH_FIX
+        )
     if problem.startswith("duplicate key"):
-        return InputFileError(f"YAML error: {problem}", where,
-                              "give each key once; merge the two entries")
+        return InputFileError(
+            f"YAML error: {problem}", where, "give each key once; merge the two entries"
+        )
     if isinstance(exc, ConstructorError):
-        return InputFileError(f"YAML error: {problem}", where,
-                              "fix the value on that line; quote it to make it a string")
-    return InputFileError(f"YAML syntax error: {problem}", where,
-                          "fix the indentation or quoting on that line")
+        return InputFileError(
+            f"YAML error: {problem}",
+            where,
+            "fix the value on that line; quote it to make it a string",
+        )
+    return InputFileError(
+        f"YAML syntax error: {problem}", where, "fix the indentation or quoting on that line"
+    )

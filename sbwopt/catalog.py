@@ -56,8 +56,12 @@ KINDS: tuple[str, ...] = ("spring", "brake", "motor")
 _PLURAL: dict[str, str] = {"spring": "springs", "brake": "brakes", "motor": "motors"}
 _KIND_OF_KEY: dict[str, str] = {v: k for k, v in _PLURAL.items()}
 #: CSV columns whose cells hold several numbers (separated by spaces or semicolons)
-CSV_LIST_COLUMNS: tuple[str, ...] = ("curve_current_a", "curve_torque_nm",
-                                     "torque_from_current", "current_from_torque")
+CSV_LIST_COLUMNS: tuple[str, ...] = (
+    "curve_current_a",
+    "curve_torque_nm",
+    "torque_from_current",
+    "current_from_torque",
+)
 _CSV_CURVE_COLUMNS = {"curve_current_a": "current_a", "curve_torque_nm": "torque_nm"}
 _LIST_SEPARATORS = re.compile(r"[;\s]+")
 _YAML_SUFFIXES = (".yaml", ".yml")
@@ -67,9 +71,19 @@ _MAX_LISTED_IDS = 20
 
 #: summary() columns after kind and id
 _SUMMARY_COLUMNS = (
-    "vendor", "rate_nm_per_rad", "rate_nm_per_deg", "max_torque_nm", "drag_torque_nm",
-    "max_current_a", "resistance_ohm", "torque_constant_nm_per_a", "continuous_torque_nm",
-    "voltage_v", "mass_kg", "cost_usd", "file",
+    "vendor",
+    "rate_nm_per_rad",
+    "rate_nm_per_deg",
+    "max_torque_nm",
+    "drag_torque_nm",
+    "max_current_a",
+    "resistance_ohm",
+    "torque_constant_nm_per_a",
+    "continuous_torque_nm",
+    "voltage_v",
+    "mass_kg",
+    "cost_usd",
+    "file",
 )
 
 
@@ -91,8 +105,9 @@ def _normalise_kind(kind: str | None) -> str | None:
     name = str(kind).strip().lower()
     name = _KIND_OF_KEY.get(name, name)
     if name not in KINDS:
-        raise UsageError(f"unknown component kind {excerpt(kind)}", "kind",
-                         "use motor, brake or spring")
+        raise UsageError(
+            f"unknown component kind {excerpt(kind)}", "kind", "use motor, brake or spring"
+        )
     return name
 
 
@@ -108,8 +123,11 @@ def _close_first(word: str, known: Sequence[str]) -> list[str]:
 
 
 def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
-    close = (difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
-             if len(word) <= _MAX_SUGGEST_CHARS else [])
+    close = (
+        difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
+        if len(word) <= _MAX_SUGGEST_CHARS
+        else []
+    )
     if close:
         return f"did you mean {close[0]!r}?"
     return f"{what}: {', '.join(known)}"
@@ -156,16 +174,21 @@ def component_from_mapping(kind: str, data: Mapping[str, Any], where: str) -> Co
             loc = err.get("loc", ())
             if err.get("type") == "extra_forbidden" and len(loc) == 1:
                 key = str(loc[0])
-                raise CatalogError(f"unknown key {excerpt(key)}", where,
-                                   _did_you_mean(key, _field_order(cls.kind),
-                                                 f"keys of a {cls.kind}")) from None
+                raise CatalogError(
+                    f"unknown key {excerpt(key)}",
+                    where,
+                    _did_you_mean(key, _field_order(cls.kind), f"keys of a {cls.kind}"),
+                ) from None
         err = errors[0]
         if err.get("type") == "model_type":
             key = ".".join(str(p) for p in err.get("loc", ()))
-            raise CatalogError(f"{key} must be a mapping of keys to values, got "
-                               f"{excerpt(err.get('input'))}", where,
-                               "write it like {current_a: [0, 1.0], torque_nm: [0, 5.0]}"
-                               if key == "curve" else None) from None
+            raise CatalogError(
+                f"{key} must be a mapping of keys to values, got {excerpt(err.get('input'))}",
+                where,
+                "write it like {current_a: [0, 1.0], torque_nm: [0, 5.0]}"
+                if key == "curve"
+                else None,
+            ) from None
         raise CatalogError(describe_validation_error(exc), where) from None
 
 
@@ -198,8 +221,11 @@ class Catalog:
         entries = []
         for index, comp in enumerate(components):
             if not isinstance(comp, Component):
-                raise UsageError(f"catalogue item {index} is a {type(comp).__name__}, not a "
-                                 "Spring, MRBrake or Motor", source)
+                raise UsageError(
+                    f"catalogue item {index} is a {type(comp).__name__}, not a "
+                    "Spring, MRBrake or Motor",
+                    source,
+                )
             entries.append(_Entry(comp, source, f"{source}: item {index} {comp.id!r}"))
         self._build(entries)
 
@@ -217,9 +243,12 @@ class Catalog:
             cid = entry.component.id
             if cid in by_id:
                 first = by_id[cid]
-                raise CatalogError(f"duplicate id {cid!r}", entry.location,
-                                   f"already used by {first.location}; ids must be unique "
-                                   "across every catalogue loaded together")
+                raise CatalogError(
+                    f"duplicate id {cid!r}",
+                    entry.location,
+                    f"already used by {first.location}; ids must be unique "
+                    "across every catalogue loaded together",
+                )
             by_id[cid] = entry
             by_kind[entry.component.kind][cid] = entry.component
             files.setdefault(entry.file)
@@ -283,14 +312,24 @@ class Catalog:
         plural = _PLURAL[kind]
         if cid in self._entries:
             other = self._entries[cid].component.kind
-            raise CatalogError(f"{excerpt(cid)} is a {other}, not a {kind}", where,
-                               f"pick one of the {plural}: {self._listing(kind, cid)}"
-                               if table else f"the catalogue has no {plural}")
+            raise CatalogError(
+                f"{excerpt(cid)} is a {other}, not a {kind}",
+                where,
+                f"pick one of the {plural}: {self._listing(kind, cid)}"
+                if table
+                else f"the catalogue has no {plural}",
+            )
         if not table:
-            raise CatalogError(f"unknown {kind} id {excerpt(cid)}", where,
-                               f"the catalogue has no {plural}; add a catalogue that has some")
-        raise CatalogError(f"unknown {kind} id {excerpt(cid)}", where,
-                           f"known {plural}: {self._listing(kind, cid)}")
+            raise CatalogError(
+                f"unknown {kind} id {excerpt(cid)}",
+                where,
+                f"the catalogue has no {plural}; add a catalogue that has some",
+            )
+        raise CatalogError(
+            f"unknown {kind} id {excerpt(cid)}",
+            where,
+            f"known {plural}: {self._listing(kind, cid)}",
+        )
 
     def _listing(self, kind: str, cid: str) -> str:
         ordered = _close_first(str(cid), list(self._by_kind[kind]))
@@ -327,9 +366,13 @@ class Catalog:
             return self._entries[id].component
         where = ", ".join(self._files) or "catalogue"
         ordered = _close_first(str(id), list(self._entries))
-        raise CatalogError(f"unknown id {excerpt(id)}", where,
-                           f"known ids: {', '.join(ordered[:_MAX_LISTED_IDS])}"
-                           if ordered else "the catalogue is empty")
+        raise CatalogError(
+            f"unknown id {excerpt(id)}",
+            where,
+            f"known ids: {', '.join(ordered[:_MAX_LISTED_IDS])}"
+            if ordered
+            else "the catalogue is empty",
+        )
 
     def source_of(self, id: str) -> str:
         """The catalogue file the entry ``id`` came from."""
@@ -357,8 +400,14 @@ class Catalog:
         for comp in self:
             row: dict[str, Any] = {c: math.nan for c in _SUMMARY_COLUMNS}
             row.update(comp.ratings())
-            row.update(kind=comp.kind, id=comp.id, vendor=comp.vendor, mass_kg=comp.mass_kg,
-                       cost_usd=comp.cost_usd, file=self._entries[comp.id].file)
+            row.update(
+                kind=comp.kind,
+                id=comp.id,
+                vendor=comp.vendor,
+                mass_kg=comp.mass_kg,
+                cost_usd=comp.cost_usd,
+                file=self._entries[comp.id].file,
+            )
             rows.append(row)
         return pd.DataFrame(rows, columns=["kind", "id", *_SUMMARY_COLUMNS])
 
@@ -375,9 +424,11 @@ def _check_file(path: Path, shown: str) -> str:
         return "yaml"
     if suffix in _CSV_SUFFIXES:
         return "csv"
-    raise CatalogError(f"not a catalogue file: expected a .yaml, .yml or .csv file, got "
-                       f"{path.name!r}", shown,
-                       "save the catalogue as YAML or CSV (see docs/catalogs.md)")
+    raise CatalogError(
+        f"not a catalogue file: expected a .yaml, .yml or .csv file, got {path.name!r}",
+        shown,
+        "save the catalogue as YAML or CSV (see docs/catalogs.md)",
+    )
 
 
 def _entry_where(base: str, data: Any) -> str:
@@ -400,31 +451,44 @@ def _yaml_entries(path: Path, shown: str) -> list[_Entry]:
     if data is None:
         raise CatalogError("the catalogue is empty", shown, fix_layout)
     if not isinstance(data, Mapping):
-        raise CatalogError(f"the top level must be a mapping of motors, brakes and springs "
-                           f"lists, got a {type(data).__name__}", shown, fix_layout)
+        raise CatalogError(
+            f"the top level must be a mapping of motors, brakes and springs "
+            f"lists, got a {type(data).__name__}",
+            shown,
+            fix_layout,
+        )
     entries: list[_Entry] = []
     for key, items in data.items():
         if key not in _KIND_OF_KEY:
-            raise CatalogError(f"unknown top-level key {excerpt(key)}", shown,
-                               _did_you_mean(str(key), list(_KIND_OF_KEY),
-                                             "top-level keys of a catalogue"))
+            raise CatalogError(
+                f"unknown top-level key {excerpt(key)}",
+                shown,
+                _did_you_mean(str(key), list(_KIND_OF_KEY), "top-level keys of a catalogue"),
+            )
         kind = _KIND_OF_KEY[key]
         if items is None:
             continue
         if not isinstance(items, list):
-            raise CatalogError(f"{key} must be a list of entries, got a {type(items).__name__}",
-                               f"{shown}: {key}",
-                               f"write each entry as an item '- id: ...' under '{key}:'")
+            raise CatalogError(
+                f"{key} must be a list of entries, got a {type(items).__name__}",
+                f"{shown}: {key}",
+                f"write each entry as an item '- id: ...' under '{key}:'",
+            )
         for index, item in enumerate(items):
             where = _entry_where(f"{shown}: {key}[{index}]", item)
             if not isinstance(item, Mapping):
-                raise CatalogError(f"an entry must be a mapping of keys to values, got "
-                                   f"{excerpt(item)}", where,
-                                   "write the entry as 'id: ...' followed by its keys")
+                raise CatalogError(
+                    f"an entry must be a mapping of keys to values, got {excerpt(item)}",
+                    where,
+                    "write the entry as 'id: ...' followed by its keys",
+                )
             entries.append(_Entry(component_from_mapping(kind, item, where), shown, where))
     if not entries:
-        raise CatalogError("the catalogue has no entries", shown,
-                           "add at least one entry to motors, brakes or springs")
+        raise CatalogError(
+            "the catalogue has no entries",
+            shown,
+            "add at least one entry to motors, brakes or springs",
+        )
     return entries
 
 
@@ -433,24 +497,28 @@ def _csv_kind(path: Path, shown: str, kind: str | None) -> str:
     named = [k for k in KINDS if k in name]
     if len(named) == 1:
         if kind is not None and kind != named[0]:
-            raise CatalogError(f"the file name says the entries are {_PLURAL[named[0]]}, but "
-                               f"--kind says {kind}", shown,
-                               "rename the file or drop --kind")
+            raise CatalogError(
+                f"the file name says the entries are {_PLURAL[named[0]]}, but --kind says {kind}",
+                shown,
+                "rename the file or drop --kind",
+            )
         return named[0]
     if kind is not None:
         return kind
     said = f" (it names {' and '.join(named)})" if named else ""
-    raise CatalogError(f"cannot tell the kind of the entries of this CSV file from its "
-                       f"name{said}", shown,
-                       "put motor, brake or spring in the file name, as in vendor_motors.csv, "
-                       "or pass --kind motor|brake|spring")
+    raise CatalogError(
+        f"cannot tell the kind of the entries of this CSV file from its name{said}",
+        shown,
+        "put motor, brake or spring in the file name, as in vendor_motors.csv, "
+        "or pass --kind motor|brake|spring",
+    )
 
 
 def _csv_columns(kind: str) -> list[str]:
     fields = _field_order(kind)
     if kind == "brake":
         i = fields.index("curve")
-        fields[i:i + 1] = list(_CSV_CURVE_COLUMNS)
+        fields[i : i + 1] = list(_CSV_CURVE_COLUMNS)
     return fields
 
 
@@ -459,9 +527,13 @@ def _split_numbers(cell: str, column: str, where: str) -> list[float]:
     plain = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"  # no nan, inf, 1_000 or 0x10
     for p in parts:
         if not re.fullmatch(plain, p) or not math.isfinite(float(p)):
-            raise CatalogError(f"{column} must be numbers separated by spaces or semicolons, "
-                               f"got {excerpt(cell)}, where {excerpt(p)} is not a finite "
-                               "decimal number", where, "write the cell like '0 0.15 0.25'")
+            raise CatalogError(
+                f"{column} must be numbers separated by spaces or semicolons, "
+                f"got {excerpt(cell)}, where {excerpt(p)} is not a finite "
+                "decimal number",
+                where,
+                "write the cell like '0 0.15 0.25'",
+            )
     return [float(p) for p in parts]
 
 
@@ -472,18 +544,27 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
     try:
         raw = path.read_bytes().replace(b"\r\n", b"\n").replace(b"\r", b"\n")
     except OSError as exc:
-        raise CatalogError(f"cannot read the CSV file ({exc.strerror or type(exc).__name__})",
-                           shown, "check the path and its permissions") from None
+        raise CatalogError(
+            f"cannot read the CSV file ({exc.strerror or type(exc).__name__})",
+            shown,
+            "check the path and its permissions",
+        ) from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        raise CatalogError("cannot read the CSV file: the line is not UTF-8 text",
-                           f"{shown}: line {line}", "export the spreadsheet as CSV UTF-8") from None
+        raise CatalogError(
+            "cannot read the CSV file: the line is not UTF-8 text",
+            f"{shown}: line {line}",
+            "export the spreadsheet as CSV UTF-8",
+        ) from None
     if "\x00" in text:
         line = text.count("\n", 0, text.index("\x00")) + 1
-        raise CatalogError("the line holds a NUL byte: the file is binary (or UTF-16), not CSV "
-                           "text", f"{shown}: line {line}", "export the spreadsheet as CSV UTF-8")
+        raise CatalogError(
+            "the line holds a NUL byte: the file is binary (or UTF-16), not CSV text",
+            f"{shown}: line {line}",
+            "export the spreadsheet as CSV UTF-8",
+        )
     # comment lines become blank ones, so that every record keeps its physical line number
     lines = re.sub(r"(?m)^[ \t]*#[^\n]*", "", text).split("\n")
     if lines[-1] == "":
@@ -494,50 +575,66 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
     try:
         for row in reader:
             if reader.line_num > start:
-                raise CatalogError(f"a quoted cell opened on this line runs on to line "
-                                   f"{reader.line_num}", f"{shown}: line {start}",
-                                   "close the quote on the line it opens; a cell cannot hold "
-                                   "a line break")
+                raise CatalogError(
+                    f"a quoted cell opened on this line runs on to line {reader.line_num}",
+                    f"{shown}: line {start}",
+                    "close the quote on the line it opens; a cell cannot hold a line break",
+                )
             records.append((start, row))
             start = reader.line_num + 1
     except csv.Error as exc:
-        quoting = ("close every quote on the line it opens; write a quote inside a quoted cell "
-                   "as two quotes")
-        what, fix = (("a quote opened on this line is never closed", quoting)
-                     if "end of data" in str(exc) else
-                     (f"a cell is longer than {csv.field_size_limit()} characters",
-                      "shorten the cell") if "field limit" in str(exc) else
-                     (f"broken quoting: {exc}", quoting))
+        quoting = (
+            "close every quote on the line it opens; write a quote inside a quoted cell "
+            "as two quotes"
+        )
+        what, fix = (
+            ("a quote opened on this line is never closed", quoting)
+            if "end of data" in str(exc)
+            else (f"a cell is longer than {csv.field_size_limit()} characters", "shorten the cell")
+            if "field limit" in str(exc)
+            else (f"broken quoting: {exc}", quoting)
+        )
         raise CatalogError(what, f"{shown}: line {start}", fix) from None
     rows = [(n, row) for n, row in records if any(c.strip() for c in row)]
     if not rows:
-        raise CatalogError("the CSV file is empty", shown,
-                           f"write a header line with the {kind} field names, then one "
-                           f"{kind} per line")
+        raise CatalogError(
+            "the CSV file is empty",
+            shown,
+            f"write a header line with the {kind} field names, then one {kind} per line",
+        )
     header_line, header_cells = rows[0]
     header = [c.strip() for c in header_cells]
     hwhere = f"{shown}: line {header_line} (header)"
     for col_index, col in enumerate(header):
         if not col:
-            raise CatalogError(f"column {col_index + 1} has no name", hwhere,
-                               "name every column or delete the empty one")
+            raise CatalogError(
+                f"column {col_index + 1} has no name",
+                hwhere,
+                "name every column or delete the empty one",
+            )
         if col not in known:
-            raise CatalogError(f"unknown column {excerpt(col)} for {plural}", hwhere,
-                               _did_you_mean(col, known, f"columns of {plural}"))
+            raise CatalogError(
+                f"unknown column {excerpt(col)} for {plural}",
+                hwhere,
+                _did_you_mean(col, known, f"columns of {plural}"),
+            )
         if header.index(col) != col_index:
             raise CatalogError(f"column {excerpt(col)} appears twice", hwhere, "keep one of them")
     entries: list[_Entry] = []
     for line, cells in rows[1:]:
         cells = [c.strip() for c in cells]
-        cid = cells[header.index("id")] if "id" in header and len(cells) > header.index("id") \
-            else ""
+        cid = (
+            cells[header.index("id")] if "id" in header and len(cells) > header.index("id") else ""
+        )
         where = f"{shown}: line {line}" + (f" {excerpt(cid)}" if cid else "")
         if len(cells) != len(header):
-            raise CatalogError(f"the line has {len(cells)} cells but the header has "
-                               f"{len(header)} columns", where,
-                               "remove the extra cells or quote cells that contain commas"
-                               if len(cells) > len(header) else
-                               "add the missing cells; leave a cell empty between two commas")
+            raise CatalogError(
+                f"the line has {len(cells)} cells but the header has {len(header)} columns",
+                where,
+                "remove the extra cells or quote cells that contain commas"
+                if len(cells) > len(header)
+                else "add the missing cells; leave a cell empty between two commas",
+            )
         data: dict[str, Any] = {}
         curve: dict[str, list[float]] = {}
         for col, cell in zip(header, cells, strict=True):
@@ -554,15 +651,20 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
         if kind == "brake":
             missing = [c for c, k in _CSV_CURVE_COLUMNS.items() if k not in curve]
             if missing:
-                raise CatalogError(f"missing {' and '.join(missing)} (the brake's torque-current "
-                                   "curve)", where,
-                                   "give the curve's currents and torques as numbers separated "
-                                   "by spaces, e.g. '0 0.5 1.0' and '0 2.5 5.0'")
+                raise CatalogError(
+                    f"missing {' and '.join(missing)} (the brake's torque-current curve)",
+                    where,
+                    "give the curve's currents and torques as numbers separated "
+                    "by spaces, e.g. '0 0.5 1.0' and '0 2.5 5.0'",
+                )
             data["curve"] = curve
         entries.append(_Entry(component_from_mapping(kind, data, where), shown, where))
     if not entries:
-        raise CatalogError("the catalogue has no entries: the CSV file has a header but no "
-                           "rows", shown, f"add one {kind} per line below the header")
+        raise CatalogError(
+            "the catalogue has no entries: the CSV file has a header but no rows",
+            shown,
+            f"add one {kind} per line below the header",
+        )
     return entries
 
 
@@ -601,8 +703,7 @@ def load_catalog(path: str | Path, kind: str | None = None) -> Catalog:
     return load_catalogs([path], kind=kind)
 
 
-def load_catalogs(paths: Iterable[str | Path] | str | Path,
-                  kind: str | None = None) -> Catalog:
+def load_catalogs(paths: Iterable[str | Path] | str | Path, kind: str | None = None) -> Catalog:
     """Load several catalogue files into one catalogue.
 
     Parameters
@@ -631,8 +732,11 @@ def load_catalogs(paths: Iterable[str | Path] | str | Path,
     paths = list(paths)
     norm_kind = _normalise_kind(kind)
     if not paths:
-        raise UsageError("no catalogue files given", None,
-                         "name at least one catalogue, e.g. catalogs/thesis.yaml")
+        raise UsageError(
+            "no catalogue files given",
+            None,
+            "name at least one catalogue, e.g. catalogs/thesis.yaml",
+        )
     entries: list[_Entry] = []
     for path in paths:
         entries.extend(_file_entries(path, norm_kind))

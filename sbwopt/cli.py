@@ -43,17 +43,19 @@ class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors follow the sbwopt error format."""
 
     def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
-        self.exit(2, f"error: {self.prog}: {_shorten_quoted(message)} "
-                     f"(see '{self.prog} --help')\n")
+        self.exit(
+            2, f"error: {self.prog}: {_shorten_quoted(message)} (see '{self.prog} --help')\n"
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every command registered."""
-    parser = _Parser(prog="sbwopt", description="Design-space optimisation of steer-by-wire "
-                     "handwheel feedback actuators.")
+    parser = _Parser(
+        prog="sbwopt",
+        description="Design-space optimisation of steer-by-wire handwheel feedback actuators.",
+    )
     parser.add_argument("--version", action="version", version=f"sbwopt {__version__}")
-    parser.add_argument("--debug", action="store_true",
-                        help="show the full traceback on errors")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:

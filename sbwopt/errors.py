@@ -86,7 +86,12 @@ class ManoeuvreError(SbwoptError):
 class SolverError(SbwoptError):
     """A numerical solve that failed; carries the solver's status."""
 
-    def __init__(self, what: str, where: str | None = None, fix: str | None = None,
-                 status: str | None = None):
+    def __init__(
+        self,
+        what: str,
+        where: str | None = None,
+        fix: str | None = None,
+        status: str | None = None,
+    ):
         self.status = status
         super().__init__(what, where, fix)

@@ -20,8 +20,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["Metrics", "METRIC_NAMES", "ON_CURRENT_A", "trapezoid", "compute_metrics",
-           "aggregate_metrics"]
+__all__ = [
+    "Metrics",
+    "METRIC_NAMES",
+    "ON_CURRENT_A",
+    "trapezoid",
+    "compute_metrics",
+    "aggregate_metrics",
+]
 
 #: a part counts as "on" in a sample when |i| exceeds this, A
 ON_CURRENT_A = 1e-6
@@ -29,11 +35,23 @@ ON_CURRENT_A = 1e-6
 
 #: every metric name, in report order (docs/allocation.md, "Metrics")
 METRIC_NAMES: tuple[str, ...] = (
-    "pi_nm2", "energy_j", "motor_energy_j", "brake_energy_j",
-    "peak_spring_torque_nm", "peak_brake_torque_nm", "peak_motor_torque_nm",
-    "peak_sbw_torque_nm", "peak_brake_current_a", "peak_motor_current_a",
-    "peak_brake_power_w", "peak_motor_power_w", "rms_motor_torque_nm",
-    "brake_on_pct", "motor_on_pct", "cost_usd", "mass_kg",
+    "pi_nm2",
+    "energy_j",
+    "motor_energy_j",
+    "brake_energy_j",
+    "peak_spring_torque_nm",
+    "peak_brake_torque_nm",
+    "peak_motor_torque_nm",
+    "peak_sbw_torque_nm",
+    "peak_brake_current_a",
+    "peak_motor_current_a",
+    "peak_brake_power_w",
+    "peak_motor_power_w",
+    "rms_motor_torque_nm",
+    "brake_on_pct",
+    "motor_on_pct",
+    "cost_usd",
+    "mass_kg",
 )
 
 
@@ -58,8 +76,10 @@ class Metrics(dict[str, float]):
         missing = [k for k in METRIC_NAMES if k not in values]
         unknown = [k for k in values if k not in METRIC_NAMES]
         if missing or unknown:
-            raise TypeError(f"Metrics needs exactly the names of METRIC_NAMES; missing "
-                            f"{missing}, unknown {unknown}")
+            raise TypeError(
+                f"Metrics needs exactly the names of METRIC_NAMES; missing "
+                f"{missing}, unknown {unknown}"
+            )
         super().__init__((k, float(values[k])) for k in METRIC_NAMES)
 
     def __getattr__(self, name: str) -> float:
@@ -91,8 +111,7 @@ def _rebuild_metrics(values: dict[str, float]) -> Metrics:
 
 
 #: how each metric aggregates over traces
-_MEAN = {"pi_nm2", "energy_j", "motor_energy_j", "brake_energy_j", "brake_on_pct",
-         "motor_on_pct"}
+_MEAN = {"pi_nm2", "energy_j", "motor_energy_j", "brake_energy_j", "brake_on_pct", "motor_on_pct"}
 _SAME = {"cost_usd", "mass_kg"}
 _RMS = {"rms_motor_torque_nm"}
 
@@ -122,11 +141,20 @@ def _peak(a: np.ndarray) -> float:
     return float(np.max(np.abs(a))) if a.size else 0.0
 
 
-def compute_metrics(torque_req_nm: np.ndarray, spring_torque_nm: np.ndarray,
-                    brake_torque_nm: np.ndarray, motor_torque_nm: np.ndarray,
-                    brake_current_a: np.ndarray, motor_current_a: np.ndarray, dt_s: float, *,
-                    brake_resistance_ohm: float = 0.0, motor_resistance_ohm: float = 0.0,
-                    cost_usd: float = 0.0, mass_kg: float = 0.0) -> Metrics:
+def compute_metrics(
+    torque_req_nm: np.ndarray,
+    spring_torque_nm: np.ndarray,
+    brake_torque_nm: np.ndarray,
+    motor_torque_nm: np.ndarray,
+    brake_current_a: np.ndarray,
+    motor_current_a: np.ndarray,
+    dt_s: float,
+    *,
+    brake_resistance_ohm: float = 0.0,
+    motor_resistance_ohm: float = 0.0,
+    cost_usd: float = 0.0,
+    mass_kg: float = 0.0,
+) -> Metrics:
     """Metrics of one allocation on one trace.
 
     Parameters
@@ -145,14 +173,34 @@ def compute_metrics(torque_req_nm: np.ndarray, spring_torque_nm: np.ndarray,
         Totals over the parts present.
     """
     with np.errstate(over="ignore", invalid="ignore"):  # overflow gives inf: checked by callers
-        return _metrics(torque_req_nm, spring_torque_nm, brake_torque_nm, motor_torque_nm,
-                        brake_current_a, motor_current_a, dt_s, brake_resistance_ohm,
-                        motor_resistance_ohm, cost_usd, mass_kg)
+        return _metrics(
+            torque_req_nm,
+            spring_torque_nm,
+            brake_torque_nm,
+            motor_torque_nm,
+            brake_current_a,
+            motor_current_a,
+            dt_s,
+            brake_resistance_ohm,
+            motor_resistance_ohm,
+            cost_usd,
+            mass_kg,
+        )
 
 
-def _metrics(torque_req_nm, spring_torque_nm, brake_torque_nm, motor_torque_nm,
-             brake_current_a, motor_current_a, dt_s, brake_resistance_ohm,
-             motor_resistance_ohm, cost_usd, mass_kg) -> Metrics:
+def _metrics(
+    torque_req_nm,
+    spring_torque_nm,
+    brake_torque_nm,
+    motor_torque_nm,
+    brake_current_a,
+    motor_current_a,
+    dt_s,
+    brake_resistance_ohm,
+    motor_resistance_ohm,
+    cost_usd,
+    mass_kg,
+) -> Metrics:
     sbw = spring_torque_nm + brake_torque_nm + motor_torque_nm
     err = torque_req_nm - sbw
     p_b = brake_resistance_ohm * brake_current_a**2

@@ -77,8 +77,15 @@ from .errors import SolverError, UsageError
 from .spring_fit import _check_bounds, _check_weights, fit_spring
 from .trace import Trace
 
-__all__ = ["ConvexSpring", "EnergySpring", "ExactEnergy", "brake_envelope", "energy_optimal_spring",
-           "exact_energy", "solve_convex"]
+__all__ = [
+    "ConvexSpring",
+    "EnergySpring",
+    "ExactEnergy",
+    "brake_envelope",
+    "energy_optimal_spring",
+    "exact_energy",
+    "solve_convex",
+]
 
 #: grid points of the exact evaluation around the convex rate
 GRID_POINTS = 9
@@ -279,42 +286,61 @@ class EnergySpring:
 
 
 # ----------------------------------------------------------------------------- checks
-def _prepare(traces: Sequence[Trace], weights: Sequence[float] | None, brake: MRBrake | None,
-             motor: Motor | None, pi_max_nm2: float, min_rate_nm_per_rad: float | None,
-             max_rate_nm_per_rad: float | None):
+def _prepare(
+    traces: Sequence[Trace],
+    weights: Sequence[float] | None,
+    brake: MRBrake | None,
+    motor: Motor | None,
+    pi_max_nm2: float,
+    min_rate_nm_per_rad: float | None,
+    max_rate_nm_per_rad: float | None,
+):
     """Checked inputs: traces of positive weight, normalised weights, bounds (lo ≥ 0)."""
     if brake is None and motor is None:
-        raise UsageError("the energy-optimal spring needs a brake or a motor to share the "
-                         "torque with", "energy-optimal spring",
-                         "name a brake and/or a motor, or fit the plain spring QP instead")
+        raise UsageError(
+            "the energy-optimal spring needs a brake or a motor to share the torque with",
+            "energy-optimal spring",
+            "name a brake and/or a motor, or fit the plain spring QP instead",
+        )
     if not traces:
-        raise UsageError("no traces given to fit a spring to", "spring",
-                         "give one or more traces")
+        raise UsageError("no traces given to fit a spring to", "spring", "give one or more traces")
     try:
         pi = float(pi_max_nm2)
     except (TypeError, ValueError):
         pi = float("nan")
     if not np.isfinite(pi) or pi < 0:
-        raise UsageError(f"the PI budget must be a number >= 0, got {pi_max_nm2!r:.60}",
-                         "pi_max_nm2", "give e.g. 1e-3 (N·m²)")
+        raise UsageError(
+            f"the PI budget must be a number >= 0, got {pi_max_nm2!r:.60}",
+            "pi_max_nm2",
+            "give e.g. 1e-3 (N·m²)",
+        )
     w = _check_weights(len(traces), weights)
     lo, hi = _check_bounds(min_rate_nm_per_rad, max_rate_nm_per_rad)
     if min_rate_nm_per_rad is None:
         lo = 0.0
     if lo < 0:
-        raise UsageError(f"the minimum rate {lo:g} N·m/rad is negative; a spring rate is >= 0",
-                         "min_rate_nm_per_rad", "give a minimum >= 0 or leave it out")
+        raise UsageError(
+            f"the minimum rate {lo:g} N·m/rad is negative; a spring rate is >= 0",
+            "min_rate_nm_per_rad",
+            "give a minimum >= 0 or leave it out",
+        )
     if hi < lo:
-        raise UsageError(f"the maximum rate {hi:g} N·m/rad is below the minimum {lo:g} N·m/rad",
-                         "max_rate_nm_per_rad", "give a maximum >= the minimum")
+        raise UsageError(
+            f"the maximum rate {hi:g} N·m/rad is below the minimum {lo:g} N·m/rad",
+            "max_rate_nm_per_rad",
+            "give a maximum >= the minimum",
+        )
     keep = [i for i in range(len(traces)) if w[i] > 0]
     traces = [traces[i] for i in keep]
     w = w[keep] / w[keep].max()  # by the largest first: the sum cannot overflow
     w = w / w.sum()
     if not any(np.any(np.asarray(t.steer_angle_rad) != 0) for t in traces):
-        raise UsageError("every trace (of positive weight) has zero steering angle, so the "
-                         "spring rate does not matter", "spring",
-                         "give traces in which the handwheel turns")
+        raise UsageError(
+            "every trace (of positive weight) has zero steering angle, so the "
+            "spring rate does not matter",
+            "spring",
+            "give traces in which the handwheel turns",
+        )
     return list(traces), w, pi, lo, hi
 
 
@@ -325,8 +351,12 @@ _MIN_SPRING_RATE = 1e-12
 def _design(rate_nm_per_rad: float, brake: MRBrake | None, motor: Motor | None) -> Design:
     spring = None
     if rate_nm_per_rad >= _MIN_SPRING_RATE:  # below the spring model's floor: no spring
-        spring = Spring(id=f"rate-{rate_nm_per_rad:.9g}", rate_nm_per_rad=rate_nm_per_rad,
-                        mass_kg=0.0, cost_usd=0.0)
+        spring = Spring(
+            id=f"rate-{rate_nm_per_rad:.9g}",
+            rate_nm_per_rad=rate_nm_per_rad,
+            mass_kg=0.0,
+            cost_usd=0.0,
+        )
     return Design(spring=spring, brake=brake, motor=motor)
 
 
@@ -356,15 +386,21 @@ def brake_envelope(brake: MRBrake) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def _probe_trace() -> Trace:
-    return Trace.from_arrays(np.array([0.0, 1.0]), np.zeros(2), np.zeros(2), np.zeros(2),
-                             name="probe")
+    return Trace.from_arrays(
+        np.array([0.0, 1.0]), np.zeros(2), np.zeros(2), np.zeros(2), name="probe"
+    )
 
 
 # ----------------------------------------------------------------------------- exact E(k)
-def exact_energy(rate_nm_per_rad: float, traces: Sequence[Trace], brake: MRBrake | None = None,
-                 motor: Motor | None = None, pi_max_nm2: float = 1e-3,
-                 weights: Sequence[float] | None = None,
-                 method: Literal["auto", "fast", "casadi"] = "auto") -> ExactEnergy:
+def exact_energy(
+    rate_nm_per_rad: float,
+    traces: Sequence[Trace],
+    brake: MRBrake | None = None,
+    motor: Motor | None = None,
+    pi_max_nm2: float = 1e-3,
+    weights: Sequence[float] | None = None,
+    method: Literal["auto", "fast", "casadi"] = "auto",
+) -> ExactEnergy:
     """Exact energy E(k) of the optimal allocation with spring rate k.
 
     Parameters
@@ -390,8 +426,11 @@ def exact_energy(rate_nm_per_rad: float, traces: Sequence[Trace], brake: MRBrake
     """
     traces, w, pi, _, _ = _prepare(traces, weights, brake, motor, pi_max_nm2, None, None)
     if not np.isfinite(rate_nm_per_rad) or rate_nm_per_rad < 0:
-        raise UsageError(f"the spring rate must be a number >= 0, got {rate_nm_per_rad!r}",
-                         "spring rate", "give a rate in N·m/rad")
+        raise UsageError(
+            f"the spring rate must be a number >= 0, got {rate_nm_per_rad!r}",
+            "spring rate",
+            "give a rate in N·m/rad",
+        )
     return _exact(float(rate_nm_per_rad), traces, w, brake, motor, pi, method)
 
 
@@ -407,9 +446,14 @@ def _exact(k: float, traces, w, brake, motor, pi, method) -> ExactEnergy:
     # a solve that did not finish, or numbers that overflow, count as a missed budget
     met = tuple(bool(r.pi_budget_met) and _solved(r.status) for r in res)
     energy = float(np.dot(w, e_tr)) if all(met) and np.isfinite(e_tr).all() else float("inf")
-    return ExactEnergy(rate_nm_per_rad=k, energy_j=energy, trace_energy_j=e_tr,
-                       pi_nm2=tuple(float(r.metrics.pi_nm2) for r in res), pi_budget_met=met,
-                       methods=tuple(str(r.info.get("method", "")) for r in res))
+    return ExactEnergy(
+        rate_nm_per_rad=k,
+        energy_j=energy,
+        trace_energy_j=e_tr,
+        pi_nm2=tuple(float(r.metrics.pi_nm2) for r in res),
+        pi_budget_met=met,
+        methods=tuple(str(r.info.get("method", "")) for r in res),
+    )
 
 
 # ----------------------------------------------------------------------------- convex program
@@ -426,17 +470,23 @@ def _energy_scale(traces, wt, brake, motor, pi, lo, hi) -> float:
     if np.isfinite(e) and e > 0:
         return e
     p = AllocationProblem.build(Design(brake=brake, motor=motor), traces[0], pi)
-    full = float(np.sum(p.w)) * (p.alpha * float(np.max(np.abs(p.t_hi)))**2
-                                 + (p.r_brake * brake.max_current_a**2 if brake else 0.0))
+    full = float(np.sum(p.w)) * (
+        p.alpha * float(np.max(np.abs(p.t_hi))) ** 2
+        + (p.r_brake * brake.max_current_a**2 if brake else 0.0)
+    )
     return 1e-3 * full if full > 0 else 1.0
 
 
-def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
-                 motor: Motor | None = None, pi_max_nm2: float = 1e-3,
-                 weights: Sequence[float] | None = None,
-                 min_rate_nm_per_rad: float | None = None,
-                 max_rate_nm_per_rad: float | None = None,
-                 energy_scale_j: float | None = None) -> ConvexSpring:
+def solve_convex(
+    traces: Sequence[Trace],
+    brake: MRBrake | None = None,
+    motor: Motor | None = None,
+    pi_max_nm2: float = 1e-3,
+    weights: Sequence[float] | None = None,
+    min_rate_nm_per_rad: float | None = None,
+    max_rate_nm_per_rad: float | None = None,
+    energy_scale_j: float | None = None,
+) -> ConvexSpring:
     """Solve the joint rate-and-allocation program (module docstring, step 1).
 
     Parameters
@@ -470,8 +520,9 @@ def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
     """
     import cvxpy as cp
 
-    traces, wt, pi, lo, hi = _prepare(traces, weights, brake, motor, pi_max_nm2,
-                                      min_rate_nm_per_rad, max_rate_nm_per_rad)
+    traces, wt, pi, lo, hi = _prepare(
+        traces, weights, brake, motor, pi_max_nm2, min_rate_nm_per_rad, max_rate_nm_per_rad
+    )
     design = Design(brake=brake, motor=motor)
     probs = [AllocationProblem.build(design, t, pi) for t in traces]
     n = np.array([p.n for p in probs])
@@ -513,37 +564,37 @@ def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
         # c ≥ a_q + σ_q·|τ_b| is active with a zero multiplier wherever the brake is
         # off, and that degeneracy keeps Clarabel from converging.)
         ex, ey, _ = brake_envelope(brake)
-        seg_len = np.diff(ex) / t_s                                  # L_q, scaled
-        seg_sig = (np.diff(ey) / np.diff(ex)) * t_s / i_s            # σ_q, scaled
+        seg_len = np.diff(ex) / t_s  # L_q, scaled
+        seg_sig = (np.diff(ey) / np.diff(ex)) * t_s / i_s  # σ_q, scaled
         moving = omega != 0.0
         s = np.where(moving, np.sign(omega), 1.0)
-        drag = float(brake_table(brake)[0][0])                       # off-state drag
-        under_drag = ex[1:] <= drag * (1 + 1e-12)                    # segments below the drag
+        drag = float(brake_table(brake)[0][0])  # off-state drag
+        under_drag = ex[1:] <= drag * (1 + 1e-12)  # segments below the drag
         lb = np.zeros((n_var, len(seg_len)))
-        lb[np.ix_(moving, under_drag)] = seg_len[under_drag]        # moving: drags ≥ drag
+        lb[np.ix_(moving, under_drag)] = seg_len[under_drag]  # moving: drags ≥ drag
         d_pos = cp.Variable((n_var, len(seg_len)), name="brake_segments")
         cons += [d_pos >= lb, d_pos <= np.broadcast_to(seg_len, lb.shape)]
         tb = cp.multiply(s, cp.sum(d_pos, axis=1))
         cur = d_pos @ seg_sig
         still = np.flatnonzero(~moving)
-        if still.size:                       # at standstill the brake holds either sign
-            sel = sp.csr_matrix((np.ones(still.size), (still, np.arange(still.size))),
-                                shape=(n_var, still.size))
+        if still.size:  # at standstill the brake holds either sign
+            sel = sp.csr_matrix(
+                (np.ones(still.size), (still, np.arange(still.size))), shape=(n_var, still.size)
+            )
             d_neg = cp.Variable((still.size, len(seg_len)), name="brake_segments_neg")
-            cons += [d_neg >= 0, d_neg <= np.broadcast_to(seg_len, (still.size,
-                                                                    len(seg_len)))]
+            cons += [d_neg >= 0, d_neg <= np.broadcast_to(seg_len, (still.size, len(seg_len)))]
             tb = tb - sel @ cp.sum(d_neg, axis=1)
             cur = cur + sel @ (d_neg @ seg_sig)
-        objective = objective + cp.sum_squares(cp.multiply(np.sqrt(w_e * r_b * i_s**2 / e_s),
-                                                           cur))
+        objective = objective + cp.sum_squares(cp.multiply(np.sqrt(w_e * r_b * i_s**2 / e_s), cur))
         resid = resid - tb
     if motor is not None:
         tm = cp.Variable(n_var, name="tau_m")
         t_lo = np.concatenate([p.t_lo for p in probs])[keep] / t_s
         t_hi = np.concatenate([p.t_hi for p in probs])[keep] / t_s
         cons += [tm >= t_lo, tm <= t_hi]
-        objective = objective + cp.sum_squares(cp.multiply(np.sqrt(w_e * alpha * t_s**2 / e_s),
-                                                           tm))
+        objective = objective + cp.sum_squares(
+            cp.multiply(np.sqrt(w_e * alpha * t_s**2 / e_s), tm)
+        )
         resid = resid - tm
         if motor.continuous_torque_nm is not None:
             lim = (motor.continuous_torque_nm / t_s) ** 2
@@ -564,23 +615,31 @@ def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
     prob = cp.Problem(cp.Minimize(objective), cons)
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)   # cvxpy's "may be inaccurate"
+            warnings.simplefilter("ignore", UserWarning)  # cvxpy's "may be inaccurate"
             prob.solve(solver=cp.CLARABEL, **_CLARABEL)
     except cp.error.SolverError as exc:
-        raise SolverError(f"Clarabel failed on the energy-optimal spring program ({exc})",
-                          "energy-optimal spring", "report the traces and parts",
-                          status="solver_error") from None
+        raise SolverError(
+            f"Clarabel failed on the energy-optimal spring program ({exc})",
+            "energy-optimal spring",
+            "report the traces and parts",
+            status="solver_error",
+        ) from None
     if prob.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         rng = f"[{lo:g}, {hi:g}]" if np.isfinite(hi) else f">= {lo:g}"
-        raise SolverError(f"no spring rate {rng} N·m/rad lets the parts meet the PI budget "
-                          f"{pi:g} N·m² on every trace", "energy-optimal spring",
-                          "raise the PI budget pi_max_nm2, widen the rate bounds, or choose "
-                          "stronger parts",
-                          status=str(prob.status))
+        raise SolverError(
+            f"no spring rate {rng} N·m/rad lets the parts meet the PI budget "
+            f"{pi:g} N·m² on every trace",
+            "energy-optimal spring",
+            "raise the PI budget pi_max_nm2, widen the rate bounds, or choose stronger parts",
+            status=str(prob.status),
+        )
     if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or kt.value is None:
-        raise SolverError(f"the energy-optimal spring program ended with status "
-                          f"{prob.status!r}", "energy-optimal spring",
-                          "report the traces and parts", status=str(prob.status))
+        raise SolverError(
+            f"the energy-optimal spring program ended with status {prob.status!r}",
+            "energy-optimal spring",
+            "report the traces and parts",
+            status=str(prob.status),
+        )
     # ---- post-process: unscale, true currents of the chosen torques
     k = float(np.clip(float(kt.value) * k_s, lo, hi))
     tb_v = np.zeros(keep.size)
@@ -603,19 +662,29 @@ def solve_convex(traces: Sequence[Trace], brake: MRBrake | None = None,
         tms.append(tmj)
     stats = prob.solver_stats
     return ConvexSpring(
-        rate_nm_per_rad=k, energy_j=float(prob.value) * e_s, true_energy_j=float(e_true),
-        pi_nm2=tuple(pis), rms_motor_torque_nm=tuple(rms), status=str(prob.status),
+        rate_nm_per_rad=k,
+        energy_j=float(prob.value) * e_s,
+        true_energy_j=float(e_true),
+        pi_nm2=tuple(pis),
+        rms_motor_torque_nm=tuple(rms),
+        status=str(prob.status),
         iterations=int(stats.num_iters) if stats is not None and stats.num_iters else -1,
-        brake_torque_nm=tuple(tbs), motor_torque_nm=tuple(tms))
+        brake_torque_nm=tuple(tbs),
+        motor_torque_nm=tuple(tms),
+    )
 
 
 # ----------------------------------------------------------------------------- the whole search
-def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
-                          motor: Motor | None = None, pi_max_nm2: float = 1e-3,
-                          weights: Sequence[float] | None = None,
-                          min_rate_nm_per_rad: float | None = None,
-                          max_rate_nm_per_rad: float | None = None,
-                          refine: bool = True) -> EnergySpring:
+def energy_optimal_spring(
+    traces: Sequence[Trace],
+    brake: MRBrake | None = None,
+    motor: Motor | None = None,
+    pi_max_nm2: float = 1e-3,
+    weights: Sequence[float] | None = None,
+    min_rate_nm_per_rad: float | None = None,
+    max_rate_nm_per_rad: float | None = None,
+    refine: bool = True,
+) -> EnergySpring:
     """The spring rate of least exact allocation energy (module docstring).
 
     Parameters
@@ -648,8 +717,9 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
     """
     from scipy.optimize import minimize_scalar
 
-    traces, wt, pi, lo, hi = _prepare(traces, weights, brake, motor, pi_max_nm2,
-                                      min_rate_nm_per_rad, max_rate_nm_per_rad)
+    traces, wt, pi, lo, hi = _prepare(
+        traces, weights, brake, motor, pi_max_nm2, min_rate_nm_per_rad, max_rate_nm_per_rad
+    )
     cache: dict[float, ExactEnergy] = {}
 
     def energy(k: float) -> ExactEnergy:
@@ -658,20 +728,26 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
             cache[k] = _exact(k, traces, wt, brake, motor, pi, "auto")
         return cache[k]
 
-    reg = fit_spring(traces, weights=wt, min_rate_nm_per_rad=lo,
-                     max_rate_nm_per_rad=None if not np.isfinite(hi) else hi)
+    reg = fit_spring(
+        traces,
+        weights=wt,
+        min_rate_nm_per_rad=lo,
+        max_rate_nm_per_rad=None if not np.isfinite(hi) else hi,
+    )
     k_reg = reg.rate_nm_per_rad
     e_reg = energy(k_reg)
     scale = e_reg.energy_j if np.isfinite(e_reg.energy_j) and e_reg.energy_j > 0 else None
-    cvx = solve_convex(traces, brake, motor, pi, wt, lo, None if not np.isfinite(hi) else hi,
-                       energy_scale_j=scale)
+    cvx = solve_convex(
+        traces, brake, motor, pi, wt, lo, None if not np.isfinite(hi) else hi, energy_scale_j=scale
+    )
     k_c = cvx.rate_nm_per_rad
     e_c = energy(k_c)
     sources = {k_reg: "regression", k_c: "convex"}
     search_k = search_e = interval = None
     if refine:
-        k_scale = float(np.abs(np.concatenate([t.torque_nm for t in traces])).max() or 1.0) / \
-            float(np.abs(np.concatenate([t.steer_angle_rad for t in traces])).max())
+        k_scale = float(
+            np.abs(np.concatenate([t.torque_nm for t in traces])).max() or 1.0
+        ) / float(np.abs(np.concatenate([t.steer_angle_rad for t in traces])).max())
         width = max(0.25 * max(abs(k_c), abs(k_reg)), abs(k_c - k_reg), 0.05 * k_scale)
         a, b = max(lo, k_c - width), min(hi, k_c + width)
         for _ in range(_MAX_SHIFTS + 1):
@@ -681,10 +757,10 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
             span = b - a
             if not np.isfinite(vals[i]):
                 break
-            if i == 0 and a > lo:                   # the minimum may lie further left
+            if i == 0 and a > lo:  # the minimum may lie further left
                 a = max(lo, a - 0.75 * span)
                 b = a + span
-            elif i == GRID_POINTS - 1 and b < hi:   # ... or further right
+            elif i == GRID_POINTS - 1 and b < hi:  # ... or further right
                 b = min(hi, b + 0.75 * span)
                 a = b - span
             else:
@@ -704,8 +780,9 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
 
             xatol = SEARCH_XRTOL * max(abs(grid[i]), step)
             if right > left:
-                out = minimize_scalar(f, bounds=(left, right), method="bounded",
-                                      options={"xatol": xatol})
+                out = minimize_scalar(
+                    f, bounds=(left, right), method="bounded", options={"xatol": xatol}
+                )
                 search_k = float(min(max(out.x, lo), hi))
             else:
                 search_k = float(left)
@@ -715,20 +792,34 @@ def energy_optimal_spring(traces: Sequence[Trace], brake: MRBrake | None = None,
     best = min(cache.values(), key=lambda r: (r.energy_j, r.rate_nm_per_rad != search_k))
     k = best.rate_nm_per_rad
     if not np.isfinite(best.energy_j):
-        raise SolverError(f"no spring rate evaluated lets the parts meet the PI budget {pi:g} "
-                          "N·m² on every trace, though the convex program found one",
-                          "energy-optimal spring",
-                          "raise the PI budget pi_max_nm2 or choose stronger parts",
-                          status="infeasible")
+        raise SolverError(
+            f"no spring rate evaluated lets the parts meet the PI budget {pi:g} "
+            "N·m² on every trace, though the convex program found one",
+            "energy-optimal spring",
+            "raise the PI budget pi_max_nm2 or choose stronger parts",
+            status="infeasible",
+        )
     bound = "min" if k == lo else ("max" if np.isfinite(hi) and k == hi else None)
     return EnergySpring(
-        rate_nm_per_rad=k, rate_source=sources.get(k, "grid"), energy_j=best.energy_j,
-        trace_energy_j=best.trace_energy_j, pi_nm2=best.pi_nm2, convex=cvx,
-        convex_exact_energy_j=e_c.energy_j, search_rate_nm_per_rad=search_k,
-        search_energy_j=search_e, search_interval_nm_per_rad=interval, evaluations=len(cache),
-        regression_rate_nm_per_rad=k_reg, regression_energy_j=e_reg.energy_j, pi_max_nm2=pi,
+        rate_nm_per_rad=k,
+        rate_source=sources.get(k, "grid"),
+        energy_j=best.energy_j,
+        trace_energy_j=best.trace_energy_j,
+        pi_nm2=best.pi_nm2,
+        convex=cvx,
+        convex_exact_energy_j=e_c.energy_j,
+        search_rate_nm_per_rad=search_k,
+        search_energy_j=search_e,
+        search_interval_nm_per_rad=interval,
+        evaluations=len(cache),
+        regression_rate_nm_per_rad=k_reg,
+        regression_energy_j=e_reg.energy_j,
+        pi_max_nm2=pi,
         min_rate_nm_per_rad=None if min_rate_nm_per_rad is None else lo,
-        max_rate_nm_per_rad=None if not np.isfinite(hi) else hi, bound_active=bound,
-        brake_id=None if brake is None else brake.id, motor_id=None if motor is None else motor.id,
+        max_rate_nm_per_rad=None if not np.isfinite(hi) else hi,
+        bound_active=bound,
+        brake_id=None if brake is None else brake.id,
+        motor_id=None if motor is None else motor.id,
         method="+".join(m for m in ("fast", "casadi") if m in best.methods),
-        traces=tuple(t.name for t in traces))
+        traces=tuple(t.name for t in traces),
+    )

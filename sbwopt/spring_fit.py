@@ -64,8 +64,14 @@ import numpy as np
 from .errors import SolverError, UsageError
 from .trace import Trace
 
-__all__ = ["SpringFit", "SortedLoss", "fit_spring", "least_squares_rate",
-           "WEIGHT_RANGE", "OVER_WEIGHT_RANGE"]
+__all__ = [
+    "SpringFit",
+    "SortedLoss",
+    "fit_spring",
+    "least_squares_rate",
+    "WEIGHT_RANGE",
+    "OVER_WEIGHT_RANGE",
+]
 
 #: interior-point slack of the QP's rate against the exact one, relative, scaled units
 _QP_AGREEMENT_RTOL = 1e-4
@@ -154,8 +160,10 @@ def _check_weights(n_traces: int, weights: Sequence[float] | None) -> np.ndarray
     Each weight is 0 (the trace is dropped) or within :data:`WEIGHT_RANGE`; not all are 0.
     """
     lo, hi = WEIGHT_RANGE
-    fix = (f"give one weight per trace, each 0 (drop the trace) or between {lo:g} and "
-           f"{hi:g}; weights are relative, e.g. 1 and 3")
+    fix = (
+        f"give one weight per trace, each 0 (drop the trace) or between {lo:g} and "
+        f"{hi:g}; weights are relative, e.g. 1 and 3"
+    )
     if weights is None:
         return np.ones(n_traces)
     try:
@@ -163,10 +171,13 @@ def _check_weights(n_traces: int, weights: Sequence[float] | None) -> np.ndarray
     except (TypeError, ValueError):
         raise UsageError("trace weights must be numbers", "spring weights", fix) from None
     if w.shape != (n_traces,):
-        raise UsageError(f"expected {n_traces} trace weight{'s' if n_traces != 1 else ''}, "
-                         f"got {w.size}", "spring weights", fix)
+        raise UsageError(
+            f"expected {n_traces} trace weight{'s' if n_traces != 1 else ''}, got {w.size}",
+            "spring weights",
+            fix,
+        )
     for i, wi in enumerate(w.tolist()):
-        if not (wi == 0.0 or lo <= wi <= hi):     # NaN fails both
+        if not (wi == 0.0 or lo <= wi <= hi):  # NaN fails both
             raise UsageError(f"weight {i + 1} is {wi:g}", "spring weights", fix)
     if not np.any(w > 0):
         raise UsageError("every trace weight is 0", "spring weights", fix)
@@ -180,23 +191,32 @@ def _check_over_weight(over_weight: float) -> float:
     except (TypeError, ValueError):
         w = math.nan
     if not lo <= w <= hi:
-        raise UsageError(f"the over-weight must be between {lo:g} and {hi:g}, got {w:g}",
-                         "over_weight",
-                         "use 1 for plain least squares, > 1 to penalise over-torque more")
+        raise UsageError(
+            f"the over-weight must be between {lo:g} and {hi:g}, got {w:g}",
+            "over_weight",
+            "use 1 for plain least squares, > 1 to penalise over-torque more",
+        )
     return w
 
 
 def _no_steering() -> UsageError:
-    return UsageError("every trace (of positive weight) has zero steering angle, so no spring "
-                      "rate can be fitted", "spring", "give traces in which the handwheel turns")
+    return UsageError(
+        "every trace (of positive weight) has zero steering angle, so no spring "
+        "rate can be fitted",
+        "spring",
+        "give traces in which the handwheel turns",
+    )
 
 
-def _check_bounds(min_rate_nm_per_rad: float | None,
-                  max_rate_nm_per_rad: float | None) -> tuple[float, float]:
+def _check_bounds(
+    min_rate_nm_per_rad: float | None, max_rate_nm_per_rad: float | None
+) -> tuple[float, float]:
     """The bounds as floats (±inf where absent), checked."""
     vals: list[float | None] = []
-    for name, val, key in (("minimum", min_rate_nm_per_rad, "min_rate_nm_per_rad"),
-                           ("maximum", max_rate_nm_per_rad, "max_rate_nm_per_rad")):
+    for name, val, key in (
+        ("minimum", min_rate_nm_per_rad, "min_rate_nm_per_rad"),
+        ("maximum", max_rate_nm_per_rad, "max_rate_nm_per_rad"),
+    ):
         if val is None:
             vals.append(None)
             continue
@@ -205,14 +225,20 @@ def _check_bounds(min_rate_nm_per_rad: float | None,
         except (TypeError, ValueError):
             v = math.nan
         if not math.isfinite(v):
-            raise UsageError(f"the {name} rate must be a finite number, got {v:g}", key,
-                             "give a rate in N·m/rad or leave the bound out")
+            raise UsageError(
+                f"the {name} rate must be a finite number, got {v:g}",
+                key,
+                "give a rate in N·m/rad or leave the bound out",
+            )
         vals.append(v)
     lo = -np.inf if vals[0] is None else vals[0]
     hi = np.inf if vals[1] is None else vals[1]
     if lo > hi:
-        raise UsageError(f"the minimum rate {lo:g} N·m/rad is above the maximum {hi:g} N·m/rad",
-                         "min_rate_nm_per_rad/max_rate_nm_per_rad", "swap the bounds")
+        raise UsageError(
+            f"the minimum rate {lo:g} N·m/rad is above the maximum {hi:g} N·m/rad",
+            "min_rate_nm_per_rad/max_rate_nm_per_rad",
+            "swap the bounds",
+        )
     return float(lo), float(hi)
 
 
@@ -227,10 +253,10 @@ class _Scaled:
 
     theta: list[np.ndarray]
     tau: list[np.ndarray]
-    weight: np.ndarray          # per trace, scaled: largest 1
-    weight_scale: float         # max w
-    angle_scale: float          # max|θ| over traces of positive weight, rad
-    torque_scale: float         # max|τ| over traces of positive weight (1 if all 0), N·m
+    weight: np.ndarray  # per trace, scaled: largest 1
+    weight_scale: float  # max w
+    angle_scale: float  # max|θ| over traces of positive weight, rad
+    torque_scale: float  # max|τ| over traces of positive weight (1 if all 0), N·m
 
     @property
     def rate_scale(self) -> float:
@@ -251,11 +277,20 @@ def _scaled(traces: Sequence[Trace], weights: Sequence[float] | None) -> _Scaled
     tq_s = max((float(np.max(np.abs(taus[i]))) for i in live if taus[i].size), default=0.0)
     tq_s = tq_s or 1.0
     if not (math.isfinite(th_s) and math.isfinite(tq_s) and 0 < tq_s / th_s < math.inf):
-        raise UsageError("the traces' angles or torques are not finite numbers of a usable "
-                         "size", "spring", "check the traces' units")
+        raise UsageError(
+            "the traces' angles or torques are not finite numbers of a usable size",
+            "spring",
+            "check the traces' units",
+        )
     w_s = float(w.max())
-    return _Scaled(theta=thetas, tau=taus, weight=w / w_s, weight_scale=w_s,
-                   angle_scale=th_s, torque_scale=tq_s)
+    return _Scaled(
+        theta=thetas,
+        tau=taus,
+        weight=w / w_s,
+        weight_scale=w_s,
+        angle_scale=th_s,
+        torque_scale=tq_s,
+    )
 
 
 # ----------------------------------------------------------------------------- exact solve
@@ -284,8 +319,9 @@ class SortedLoss:
     over_weight: float
 
     @classmethod
-    def from_samples(cls, a: np.ndarray, b: np.ndarray, w: np.ndarray,
-                     over_weight: float) -> SortedLoss:
+    def from_samples(
+        cls, a: np.ndarray, b: np.ndarray, w: np.ndarray, over_weight: float
+    ) -> SortedLoss:
         """From a = |θ|, b = τ·sign(θ) and sample weights w; samples without mass drop out."""
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
@@ -344,7 +380,7 @@ class SortedLoss:
         num/den on the piece to its left, kept inside that piece against
         rounding and clipped to the bounds (J is convex).
         """
-        first, last = 0, self.n                 # J' at t[i] on the piece of i + 1 over
+        first, last = 0, self.n  # J' at t[i] on the piece of i + 1 over
         while first < last:
             mid = (first + last) // 2
             den, num = self._line(mid + 1)
@@ -352,7 +388,7 @@ class SortedLoss:
                 first = mid + 1
             else:
                 last = mid
-        j = first                               # breakpoints with J' < 0
+        j = first  # breakpoints with J' < 0
         den, num = self._line(j)
         k = num / den
         left = float(self.t[j - 1]) if j > 0 else -np.inf
@@ -382,18 +418,24 @@ class SortedLoss:
         mass, moment = mass[keep], np.diff(cmt)[keep]
         lo_idx, hi_idx = edges[:-1][keep], edges[1:][keep] - 1
         centroid = np.clip(moment / mass, self.t[lo_idx], self.t[hi_idx])
-        return {"mass": mass, "centroid": centroid, "left": self.t[lo_idx],
-                "right": self.t[hi_idx]}
+        return {
+            "mass": mass,
+            "centroid": centroid,
+            "left": self.t[lo_idx],
+            "right": self.t[hi_idx],
+        }
 
 
-def _exact_minimiser(a: np.ndarray, b: np.ndarray, w: np.ndarray, W: float,
-                     lo: float, hi: float) -> float:
+def _exact_minimiser(
+    a: np.ndarray, b: np.ndarray, w: np.ndarray, W: float, lo: float, hi: float
+) -> float:
     """Exact minimiser of the piecewise-quadratic loss J on [lo, hi] (units of b/a)."""
     return SortedLoss.from_samples(a, b, w, W).minimiser(lo, hi)
 
 
-def _trace_samples(th: np.ndarray, tq: np.ndarray, weight: float, th_s: float, tq_s: float
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def _trace_samples(
+    th: np.ndarray, tq: np.ndarray, weight: float, th_s: float, tq_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Breakpoints t = b/a and masses m = w·a² of one trace's samples of positive mass (scaled)."""
     a = np.abs(th)
     a *= 1.0 / th_s
@@ -411,13 +453,15 @@ def _trace_samples(th: np.ndarray, tq: np.ndarray, weight: float, th_s: float, t
 
 def _sorted_loss(data: _Scaled, over_weight: float) -> SortedLoss:
     """Breakpoints and masses of every sample of positive mass, sorted (scaled units)."""
-    parts = [_trace_samples(th, tq, wj, data.angle_scale, data.torque_scale)
-             for th, tq, wj in zip(data.theta, data.tau, data.weight, strict=True)
-             if wj > 0 and th.size]
+    parts = [
+        _trace_samples(th, tq, wj, data.angle_scale, data.torque_scale)
+        for th, tq, wj in zip(data.theta, data.tau, data.weight, strict=True)
+        if wj > 0 and th.size
+    ]
     if not any(t.size for t, _ in parts):
         raise _no_steering()
     if len(parts) == 1:
-        (t, m), = parts
+        ((t, m),) = parts
     else:
         t = np.concatenate([p[0] for p in parts])
         m = np.concatenate([p[1] for p in parts])
@@ -452,16 +496,27 @@ def _solve_qp(pieces: dict[str, np.ndarray], W: float, lo: float, hi: float):
     prob = cp.Problem(objective, cons)
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)   # cvxpy's "may be inaccurate"
+            warnings.simplefilter("ignore", UserWarning)  # cvxpy's "may be inaccurate"
             prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9, tol_feas=1e-9)
     except cp.error.SolverError as exc:
-        raise SolverError(f"the spring QP failed ({str(exc)[:80]})", "spring QP",
-                          "report the traces that cause it", status="solver_error") from None
+        raise SolverError(
+            f"the spring QP failed ({str(exc)[:80]})",
+            "spring QP",
+            "report the traces that cause it",
+            status="solver_error",
+        ) from None
     value = None if ks.value is None else float(ks.value)
-    if (prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or value is None
-            or not math.isfinite(value)):
-        raise SolverError(f"the spring QP ended with status {prob.status!r}", "spring QP",
-                          "report the traces that cause it", status=str(prob.status))
+    if (
+        prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+        or value is None
+        or not math.isfinite(value)
+    ):
+        raise SolverError(
+            f"the spring QP ended with status {prob.status!r}",
+            "spring QP",
+            "report the traces that cause it",
+            status=str(prob.status),
+        )
     return value, str(prob.status)
 
 
@@ -499,25 +554,32 @@ def _statistics(data: _Scaled, k_s: float, W: float) -> dict[str, float]:
         if not th.size:
             continue
         r = th * (-k_s / data.angle_scale)
-        r += tq * (1.0 / data.torque_scale)      # (τ − k·θ)/τ_s
+        r += tq * (1.0 / data.torque_scale)  # (τ − k·θ)/τ_s
         worst = max(worst, float(np.max(np.abs(r))))
-        over = np.less(r * th, 0.0)             # k·a > b where θ ≠ 0
+        over = np.less(r * th, 0.0)  # k·a > b where θ ≠ 0
         n_over += int(np.count_nonzero(over))
         if wj > 0:
             np.square(r, out=r)
             sq += wj * float(r.sum())
             wsum += wj * th.size
-            r[th == 0] = 0.0                    # b = 0 there: no loss
+            r[th == 0] = 0.0  # b = 0 there: no loss
             obj += wj * (float(r.sum()) + (W - 1.0) * float(r[over].sum()))
     tq_s = data.torque_scale
-    return {"objective": obj * data.weight_scale * tq_s * tq_s,
-            "rms": math.sqrt(sq / wsum) * tq_s if wsum > 0 else 0.0,
-            "max_abs": worst * tq_s, "over_pct": 100.0 * n_over / n if n else 0.0}
+    return {
+        "objective": obj * data.weight_scale * tq_s * tq_s,
+        "rms": math.sqrt(sq / wsum) * tq_s if wsum > 0 else 0.0,
+        "max_abs": worst * tq_s,
+        "over_pct": 100.0 * n_over / n if n else 0.0,
+    }
 
 
-def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
-               over_weight: float = 1.0, min_rate_nm_per_rad: float | None = None,
-               max_rate_nm_per_rad: float | None = None) -> SpringFit:
+def fit_spring(
+    traces: Sequence[Trace],
+    weights: Sequence[float] | None = None,
+    over_weight: float = 1.0,
+    min_rate_nm_per_rad: float | None = None,
+    max_rate_nm_per_rad: float | None = None,
+) -> SpringFit:
     """Fit the linear spring rate by the over-torque-weighted QP.
 
     Parameters
@@ -558,12 +620,17 @@ def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
     del loss
     k_qp_s, status = _solve_qp(pieces, W, lo_s, hi_s)
     k_qp_s = min(max(k_qp_s, lo_s), hi_s)
-    allowed = (_binning_bound(pieces, k_qp_s, W, float(pieces["mass"].sum()))
-               + _QP_AGREEMENT_RTOL * max(abs(k_s), 1.0))
+    allowed = _binning_bound(
+        pieces, k_qp_s, W, float(pieces["mass"].sum())
+    ) + _QP_AGREEMENT_RTOL * max(abs(k_s), 1.0)
     if not abs(k_s - k_qp_s) <= allowed:
-        raise SolverError(f"the spring QP's rate {k_qp_s * scale:.9g} N·m/rad and the exact "
-                          f"rate {k_s * scale:.9g} N·m/rad disagree", "spring QP",
-                          "report the traces that cause it", status=status)
+        raise SolverError(
+            f"the spring QP's rate {k_qp_s * scale:.9g} N·m/rad and the exact "
+            f"rate {k_s * scale:.9g} N·m/rad disagree",
+            "spring QP",
+            "report the traces that cause it",
+            status=status,
+        )
     k = k_s * scale
     if np.isfinite(lo) and k_s == lo_s:
         k, bound = lo, "min"
@@ -572,16 +639,31 @@ def fit_spring(traces: Sequence[Trace], weights: Sequence[float] | None = None,
     else:
         bound = None
     stats = _statistics(data, k_s, W)
-    for name, value in (("rate", k), ("objective", stats["objective"]),
-                        ("RMS residual", stats["rms"]), ("largest residual", stats["max_abs"])):
+    for name, value in (
+        ("rate", k),
+        ("objective", stats["objective"]),
+        ("RMS residual", stats["rms"]),
+        ("largest residual", stats["max_abs"]),
+    ):
         if not math.isfinite(value):
-            raise SolverError(f"the fitted {name} is not a finite number", "spring QP",
-                              "check the traces' units and magnitudes", status="not_finite")
+            raise SolverError(
+                f"the fitted {name} is not a finite number",
+                "spring QP",
+                "check the traces' units and magnitudes",
+                status="not_finite",
+            )
     return SpringFit(
-        rate_nm_per_rad=float(k), status=status, over_weight=W,
+        rate_nm_per_rad=float(k),
+        status=status,
+        over_weight=W,
         min_rate_nm_per_rad=None if not np.isfinite(lo) else lo,
-        max_rate_nm_per_rad=None if not np.isfinite(hi) else hi, bound_active=bound,
-        qp_rate_nm_per_rad=float(k_qp_s * scale), objective=stats["objective"],
-        rms_residual_nm=stats["rms"], max_abs_residual_nm=stats["max_abs"],
-        over_torque_pct=stats["over_pct"], n_samples=sum(th.size for th in data.theta),
-        qp_pieces=len(pieces["mass"]))
+        max_rate_nm_per_rad=None if not np.isfinite(hi) else hi,
+        bound_active=bound,
+        qp_rate_nm_per_rad=float(k_qp_s * scale),
+        objective=stats["objective"],
+        rms_residual_nm=stats["rms"],
+        max_abs_residual_nm=stats["max_abs"],
+        over_torque_pct=stats["over_pct"],
+        n_samples=sum(th.size for th in data.theta),
+        qp_pieces=len(pieces["mass"]),
+    )

@@ -92,8 +92,16 @@ _ERR = "sbwopt_study"
 #: characters that make a problems/catalogs entry a glob
 _GLOB_CHARS = frozenset("*?[")
 #: metric-name suffix -> pint unit of quantity strings in constraints (None: plain numbers)
-_METRIC_UNITS = {"nm2": "N**2*m**2", "j": "J", "nm": "N*m", "a": "A", "w": "W",
-                 "pct": "percent", "usd": None, "kg": "kg"}
+_METRIC_UNITS = {
+    "nm2": "N**2*m**2",
+    "j": "J",
+    "nm": "N*m",
+    "a": "A",
+    "w": "W",
+    "pct": "percent",
+    "usd": None,
+    "kg": "kg",
+}
 #: metrics that are shares in percent (0..100)
 _PCT_METRICS = frozenset(m for m in METRIC_NAMES if m.endswith("_pct"))
 #: metrics fixed by the parts alone (known without evaluating a design)
@@ -173,11 +181,13 @@ def _as_list(value: Any, what: str, example: str) -> list[Any]:
     if value is None:
         raise _invalid(f"is empty: give at least one {what}", fix=f"write it like {example}")
     if not isinstance(value, list | tuple):
-        raise _invalid(f"must be a list of {what}s, got {excerpt(value)}",
-                       fix=f"write it like {example}")
+        raise _invalid(
+            f"must be a list of {what}s, got {excerpt(value)}", fix=f"write it like {example}"
+        )
     if not value:
-        raise _invalid(f"is an empty list: give at least one {what}",
-                       fix=f"write it like {example}")
+        raise _invalid(
+            f"is an empty list: give at least one {what}", fix=f"write it like {example}"
+        )
     return list(value)
 
 
@@ -197,9 +207,11 @@ def _number_or_quantity(value: Any, unit: str | None, sub: tuple[Any, ...]) -> A
             return to_si(value, unit)
         except InputFileError as exc:
             if exc.what.startswith("cannot parse"):
-                raise _invalid(f"must be a number or a quantity string in {unit}, got "
-                               f"{excerpt(value)}", sub, f"write a number, or e.g. '1.5 {unit}'") \
-                    from None
+                raise _invalid(
+                    f"must be a number or a quantity string in {unit}, got {excerpt(value)}",
+                    sub,
+                    f"write a number, or e.g. '1.5 {unit}'",
+                ) from None
             raise _invalid(exc.what, sub, exc.fix) from None
     return value
 
@@ -216,8 +228,7 @@ def spring_id_for_rate(rate_nm_per_rad: float) -> str:
 # ---------------------------------------------------------------------- schema
 FiniteFloat = Annotated[float, BeforeValidator(_not_bool), Field(allow_inf_nan=False)]
 PositiveFloat = Annotated[float, BeforeValidator(_not_bool), Field(gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, BeforeValidator(_not_bool),
-                             Field(ge=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, BeforeValidator(_not_bool), Field(ge=0.0, allow_inf_nan=False)]
 PositiveInt = Annotated[int, BeforeValidator(_strict_int), Field(gt=0)]
 NonNegativeInt = Annotated[int, BeforeValidator(_strict_int), Field(ge=0)]
 #: largest problem weight; weights are relative, so a wider span only invites overflow
@@ -239,8 +250,9 @@ MAX_NAME_CHARS = 64
 #: longest path or glob in a study file, characters
 MAX_PATH_CHARS = 1024
 _NAME = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{MAX_NAME_CHARS - 1}}}")
-Weight = Annotated[float, BeforeValidator(_not_bool),
-                   Field(gt=0.0, le=MAX_WEIGHT, allow_inf_nan=False)]
+Weight = Annotated[
+    float, BeforeValidator(_not_bool), Field(gt=0.0, le=MAX_WEIGHT, allow_inf_nan=False)
+]
 PathText = Annotated[str, Field(min_length=1, max_length=MAX_PATH_CHARS)]
 Selection = Literal["all", "none"] | tuple[str, ...]
 
@@ -263,8 +275,10 @@ class ProblemEntry(StrictModel):
     @classmethod
     def _weight_floor(cls, value: float) -> float:
         if value < MIN_WEIGHT:
-            raise _invalid(f"must be within {MIN_WEIGHT:g}..{MAX_WEIGHT:g}, got {excerpt(value)}",
-                           fix="weights are relative: give e.g. 1 and 2")
+            raise _invalid(
+                f"must be within {MIN_WEIGHT:g}..{MAX_WEIGHT:g}, got {excerpt(value)}",
+                fix="weights are relative: give e.g. 1 and 2",
+            )
         return value
 
     @model_validator(mode="before")
@@ -274,9 +288,11 @@ class ProblemEntry(StrictModel):
             return {"path": data}
         if isinstance(data, Mapping):
             return data
-        raise _invalid(f"a problem must be a path or glob, or a mapping {{path, weight}}, got "
-                       f"{excerpt(data)}", fix="write it like ../problems/run*.csv or "
-                       "{path: ../problems/run1.csv, weight: 2}")
+        raise _invalid(
+            f"a problem must be a path or glob, or a mapping {{path, weight}}, got "
+            f"{excerpt(data)}",
+            fix="write it like ../problems/run*.csv or {path: ../problems/run1.csv, weight: 2}",
+        )
 
 
 class DesignSpaceConfig(StrictModel):
@@ -303,25 +319,32 @@ class DesignSpaceConfig(StrictModel):
             text = value.strip().lower()
             if text in ("all", "none"):
                 return text
-            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got "
-                           f"{excerpt(value)}",
-                           fix=f"write it like {example}")
+            raise _invalid(
+                f"must be all, none or a list of {_SINGULAR[kind]} ids, got {excerpt(value)}",
+                fix=f"write it like {example}",
+            )
         if not isinstance(value, list | tuple):
-            raise _invalid(f"must be all, none or a list of {_SINGULAR[kind]} ids, got "
-                           f"{excerpt(value)}",
-                           fix=f"write it like {example}")
+            raise _invalid(
+                f"must be all, none or a list of {_SINGULAR[kind]} ids, got {excerpt(value)}",
+                fix=f"write it like {example}",
+            )
         ids: list[str] = []
         for index, item in enumerate(value):
             if isinstance(item, int) and not isinstance(item, bool):
                 item = str(item)
             if not isinstance(item, str) or not item.strip():
-                raise _invalid(f"must be a {_SINGULAR[kind]} id, got {excerpt(item)}", (index,),
-                               f"write each id as it appears in the catalogue, e.g. {kind}: "
-                               "[ID1, ID2]")
+                raise _invalid(
+                    f"must be a {_SINGULAR[kind]} id, got {excerpt(item)}",
+                    (index,),
+                    f"write each id as it appears in the catalogue, e.g. {kind}: [ID1, ID2]",
+                )
             item = item.strip()
             if item in ids:
-                raise _invalid(f"{_SINGULAR[kind]} id {excerpt(item)} is listed twice", (index,),
-                               "list each id once")
+                raise _invalid(
+                    f"{_SINGULAR[kind]} id {excerpt(item)} is listed twice",
+                    (index,),
+                    "list each id once",
+                )
             ids.append(item)
         return tuple(ids)
 
@@ -331,22 +354,33 @@ class DesignSpaceConfig(StrictModel):
         if value is None:
             return ()
         if not isinstance(value, list | tuple):
-            raise _invalid(f"must be a list of spring rates, got {excerpt(value)}",
-                           fix="write it like [5.84, '0.1 N*m/deg']")
+            raise _invalid(
+                f"must be a list of spring rates, got {excerpt(value)}",
+                fix="write it like [5.84, '0.1 N*m/deg']",
+            )
         rates: list[float] = []
         for index, item in enumerate(value):
             rate = _number_or_quantity(item, "N*m/rad", (index,))
             if not isinstance(rate, float) or not np.isfinite(rate) or rate <= 0.0:
-                raise _invalid(f"must be a spring rate > 0 N·m/rad, got {excerpt(item)}", (index,),
-                               "give a number in N·m/rad or a quantity string such as "
-                               "'0.102 N*m/deg'")
+                raise _invalid(
+                    f"must be a spring rate > 0 N·m/rad, got {excerpt(item)}",
+                    (index,),
+                    "give a number in N·m/rad or a quantity string such as '0.102 N*m/deg'",
+                )
             lo, hi = Spring.field_ranges["rate_nm_per_rad"]
             if not lo <= rate <= hi:
-                raise _invalid(f"must be a spring rate within {lo:g}..{hi:g} N·m/rad, got "
-                               f"{excerpt(item)}", (index,), "check the value and its unit")
+                raise _invalid(
+                    f"must be a spring rate within {lo:g}..{hi:g} N·m/rad, got {excerpt(item)}",
+                    (index,),
+                    "check the value and its unit",
+                )
             if spring_id_for_rate(rate) in (spring_id_for_rate(r) for r in rates):
-                raise _invalid(f"rate {excerpt(item)} repeats an earlier rate (same id "
-                               f"{spring_id_for_rate(rate)!r})", (index,), "list each rate once")
+                raise _invalid(
+                    f"rate {excerpt(item)} repeats an earlier rate (same id "
+                    f"{spring_id_for_rate(rate)!r})",
+                    (index,),
+                    "list each rate once",
+                )
             rates.append(rate)
         return tuple(rates)
 
@@ -379,8 +413,11 @@ class AllocationConfig(StrictModel):
         if strategy == "heuristic":
             for key in ("pi_max_nm2", "method"):
                 if key in data:
-                    raise _invalid(f"{key} applies only to strategy: optimal", (key,),
-                                   f"remove {key}, or use strategy: optimal")
+                    raise _invalid(
+                        f"{key} applies only to strategy: optimal",
+                        (key,),
+                        f"remove {key}, or use strategy: optimal",
+                    )
         elif strategy == "optimal":
             if data.get("pi_max_nm2") is None:
                 data["pi_max_nm2"] = DEFAULT_PI_MAX_NM2
@@ -402,11 +439,15 @@ class Bound(StrictModel):
     @model_validator(mode="after")
     def _check(self) -> Bound:
         if self.min is None and self.max is None:
-            raise _invalid("a constraint needs min, max or both",
-                           fix="write it like {max: 0.05} or {min: 1, max: 2}")
+            raise _invalid(
+                "a constraint needs min, max or both",
+                fix="write it like {max: 0.05} or {min: 1, max: 2}",
+            )
         if self.min is not None and self.max is not None and self.min > self.max:
-            raise _invalid(f"impossible constraint: min {self.min:g} > max {self.max:g}",
-                           fix="swap the bounds or widen the range")
+            raise _invalid(
+                f"impossible constraint: min {self.min:g} > max {self.max:g}",
+                fix="swap the bounds or widen the range",
+            )
         return self
 
     @property
@@ -474,12 +515,17 @@ class SearchConfig(StrictModel):
         if method == "exhaustive":
             for key in ("trials", "seed", "sampler"):
                 if key in data:
-                    raise _invalid(f"{key} applies only to method: optuna", (key,),
-                                   f"remove {key}, or use method: optuna")
+                    raise _invalid(
+                        f"{key} applies only to method: optuna",
+                        (key,),
+                        f"remove {key}, or use method: optuna",
+                    )
         elif method == "optuna":
             if data.get("trials") is None:
-                raise _invalid("missing required key 'trials' (method: optuna)",
-                               fix="give the number of designs to evaluate, e.g. trials: 2000")
+                raise _invalid(
+                    "missing required key 'trials' (method: optuna)",
+                    fix="give the number of designs to evaluate, e.g. trials: 2000",
+                )
             if data.get("seed") is None:
                 data["seed"] = 1
             if data.get("sampler") is None:
@@ -511,16 +557,23 @@ class ExecutorConfig(StrictModel):
             return data
         kind = data.get("kind")
         if kind == "local" and "scheduler" in data:
-            raise _invalid("scheduler applies only to kind: dask", ("scheduler",),
-                           "remove scheduler, or use kind: dask")
+            raise _invalid(
+                "scheduler applies only to kind: dask",
+                ("scheduler",),
+                "remove scheduler, or use kind: dask",
+            )
         if kind == "dask":
             if "workers" in data:
-                raise _invalid("workers applies only to kind: local (the dask cluster has its "
-                               "own workers)", ("workers",), "remove workers")
+                raise _invalid(
+                    "workers applies only to kind: local (the dask cluster has its own workers)",
+                    ("workers",),
+                    "remove workers",
+                )
             if data.get("scheduler") is None:
-                raise _invalid("missing required key 'scheduler' (kind: dask)",
-                               fix="give the scheduler address, e.g. "
-                               "scheduler: tcp://10.0.0.5:8786")
+                raise _invalid(
+                    "missing required key 'scheduler' (kind: dask)",
+                    fix="give the scheduler address, e.g. scheduler: tcp://10.0.0.5:8786",
+                )
         return data
 
     @field_validator("scheduler")
@@ -529,8 +582,10 @@ class ExecutorConfig(StrictModel):
         if value is None:
             return value
         if not is_scheduler_address(value):
-            raise _invalid(f"must be a scheduler address tcp://host:port, got {excerpt(value)}",
-                           fix="write it like tcp://10.0.0.5:8786")
+            raise _invalid(
+                f"must be a scheduler address tcp://host:port, got {excerpt(value)}",
+                fix="write it like tcp://10.0.0.5:8786",
+            )
         return value
 
 
@@ -557,10 +612,12 @@ class StudyConfig(StrictModel):
     @classmethod
     def _folder_name(cls, value: str) -> str:
         if not _NAME.fullmatch(value):
-            raise _invalid(f"must be a plain name of 1 to {MAX_NAME_CHARS} letters, digits, '.', "
-                           f"'_' or '-', starting with a letter or digit (it names the output "
-                           f"folder out/<name>), got {excerpt(value)}",
-                           fix="e.g. name: thesis-48kph")
+            raise _invalid(
+                f"must be a plain name of 1 to {MAX_NAME_CHARS} letters, digits, '.', "
+                f"'_' or '-', starting with a letter or digit (it names the output "
+                f"folder out/<name>), got {excerpt(value)}",
+                fix="e.g. name: thesis-48kph",
+            )
         return value
 
     @field_validator("problems", mode="before")
@@ -574,8 +631,11 @@ class StudyConfig(StrictModel):
         items = _as_list(value, "catalogue file or glob", "catalogs: [../catalogs/thesis.yaml]")
         for index, item in enumerate(items):
             if not isinstance(item, str):
-                raise _invalid(f"must be a catalogue path or glob, got {excerpt(item)}", (index,),
-                               "write it like ../catalogs/thesis.yaml")
+                raise _invalid(
+                    f"must be a catalogue path or glob, got {excerpt(item)}",
+                    (index,),
+                    "write it like ../catalogs/thesis.yaml",
+                )
         return items
 
     @field_validator("objectives", mode="before")
@@ -584,14 +644,16 @@ class StudyConfig(StrictModel):
         items = _as_list(value, "metric name", "objectives: [cost_usd, mass_kg, energy_j, pi_nm2]")
         for index, item in enumerate(items):
             if not isinstance(item, str):
-                raise _invalid(f"must be a metric name, got {excerpt(item)}", (index,),
-                               _metric_fix(""))
+                raise _invalid(
+                    f"must be a metric name, got {excerpt(item)}", (index,), _metric_fix("")
+                )
             name = item.strip()
             if name not in METRIC_NAMES:
                 raise _invalid(f"unknown metric {excerpt(item)}", (index,), _metric_fix(name))
             if name in [str(i).strip() for i in items[:index]]:
-                raise _invalid(f"objective {name!r} is listed twice", (index,),
-                               "list each objective once")
+                raise _invalid(
+                    f"objective {name!r} is listed twice", (index,), "list each objective once"
+                )
         return [str(i).strip() for i in items]
 
     @field_validator("constraints", mode="before")
@@ -600,23 +662,34 @@ class StudyConfig(StrictModel):
         if value is None:
             return {}
         if not isinstance(value, Mapping):
-            raise _invalid(f"must be a mapping of metric names to bounds, got {excerpt(value)}",
-                           fix="write it like {pi_nm2: {max: 0.05}, cost_usd: {max: 300}}")
+            raise _invalid(
+                f"must be a mapping of metric names to bounds, got {excerpt(value)}",
+                fix="write it like {pi_nm2: {max: 0.05}, cost_usd: {max: 300}}",
+            )
         out: dict[Any, Any] = {}
         for metric, spec in value.items():
             if not isinstance(metric, str) or metric.strip() not in METRIC_NAMES:
-                raise _invalid(f"unknown metric {excerpt(metric)}", (metric,),
-                               _metric_fix(str(metric)))
+                raise _invalid(
+                    f"unknown metric {excerpt(metric)}", (metric,), _metric_fix(str(metric))
+                )
             metric = metric.strip()
             if isinstance(spec, Mapping):
                 unit = _METRIC_UNITS.get(metric.rsplit("_", 1)[-1])
-                spec = {key: (_number_or_quantity(val, unit, (metric, key))
-                              if key in ("min", "max") else val)
-                        for key, val in spec.items()}
+                spec = {
+                    key: (
+                        _number_or_quantity(val, unit, (metric, key))
+                        if key in ("min", "max")
+                        else val
+                    )
+                    for key, val in spec.items()
+                }
             else:
-                raise _invalid(f"must be a bound {{max: x}}, {{min: x}} or {{min: a, max: b}}, "
-                               f"got {excerpt(spec)}", (metric,),
-                               f"write it like {metric}: {{max: 1}}")
+                raise _invalid(
+                    f"must be a bound {{max: x}}, {{min: x}} or {{min: a, max: b}}, "
+                    f"got {excerpt(spec)}",
+                    (metric,),
+                    f"write it like {metric}: {{max: 1}}",
+                )
             out[metric] = spec
         return out
 
@@ -662,26 +735,37 @@ def _study_error(exc: ValidationError, shown: str) -> StudyError:
     if etype == "extra_forbidden":
         parent, key = loc[:-1], str(loc[-1])
         section = f"keys of {_loc_text(parent)}" if parent else "top-level keys of a study"
-        return StudyError(f"unknown key {excerpt(key)}", _where(shown, parent),
-                          _did_you_mean(key, _keys_at(parent), section))
+        return StudyError(
+            f"unknown key {excerpt(key)}",
+            _where(shown, parent),
+            _did_you_mean(key, _keys_at(parent), section),
+        )
     if etype == "missing":
         parent, key = loc[:-1], str(loc[-1])
-        fix = {"name": "name the study, e.g. name: thesis-48kph",
-               "problems": "list the trace files, e.g. problems: [../problems/thesis/*.csv]",
-               "catalogs": "list the catalogues, e.g. catalogs: [../catalogs/thesis.yaml]",
-               "allocation": "e.g. allocation: {strategy: optimal, pi_max_nm2: 1.0e-3}",
-               "strategy": "give strategy: heuristic or strategy: optimal",
-               "objectives": "e.g. objectives: [cost_usd, mass_kg, energy_j, pi_nm2]",
-               "kind": "give kind: local or kind: dask",
-               "path": "give the trace file or glob as path: ..."}.get(key)
+        fix = {
+            "name": "name the study, e.g. name: thesis-48kph",
+            "problems": "list the trace files, e.g. problems: [../problems/thesis/*.csv]",
+            "catalogs": "list the catalogues, e.g. catalogs: [../catalogs/thesis.yaml]",
+            "allocation": "e.g. allocation: {strategy: optimal, pi_max_nm2: 1.0e-3}",
+            "strategy": "give strategy: heuristic or strategy: optimal",
+            "objectives": "e.g. objectives: [cost_usd, mass_kg, energy_j, pi_nm2]",
+            "kind": "give kind: local or kind: dask",
+            "path": "give the trace file or glob as path: ...",
+        }.get(key)
         return StudyError(f"missing required key {excerpt(key)}", _where(shown, parent), fix)
     if etype == _ERR:
-        return StudyError(str(ctx.get("what")), _where(shown, loc + tuple(ctx.get("sub", ()))),
-                          ctx.get("fix") or None)
+        return StudyError(
+            str(ctx.get("what")),
+            _where(shown, loc + tuple(ctx.get("sub", ()))),
+            ctx.get("fix") or None,
+        )
     if etype in ("model_type", "model_attributes_type", "dict_type"):
         example = _MAPPING_EXAMPLES.get(str(loc[0]) if loc else "")
-        return StudyError(f"must be a mapping of keys to values, got {excerpt(err.get('input'))}",
-                          _where(shown, loc), f"write it like {example}" if example else None)
+        return StudyError(
+            f"must be a mapping of keys to values, got {excerpt(err.get('input'))}",
+            _where(shown, loc),
+            f"write it like {example}" if example else None,
+        )
     if etype in ("tuple_type", "list_type"):
         return StudyError(f"must be a list, got {excerpt(err.get('input'))}", _where(shown, loc))
     return StudyError(describe_validation_error(exc, prefix=loc), _where(shown, loc))
@@ -707,13 +791,18 @@ def validate_study_config(data: Any, source: str = "<study>") -> StudyConfig:
     StudyError
         For the first broken rule, located as ``"<source>: <key path>"``.
     """
-    layout = "a study is a mapping with name, problems, catalogs, allocation and objectives " \
-             "(see docs/study.md)"
+    layout = (
+        "a study is a mapping with name, problems, catalogs, allocation and objectives "
+        "(see docs/study.md)"
+    )
     if data is None:
         raise StudyError("the study file is empty", source, layout)
     if not isinstance(data, Mapping):
-        raise StudyError(f"the top level must be a mapping of keys to values, got a "
-                         f"{type(data).__name__}", source, layout)
+        raise StudyError(
+            f"the top level must be a mapping of keys to values, got a {type(data).__name__}",
+            source,
+            layout,
+        )
     for key in data:
         if not isinstance(key, str):
             raise StudyError(f"keys must be names, got {excerpt(key)}", source, layout)
@@ -729,33 +818,47 @@ def _resolve_entry(text: str, base: Path, where: str, what: str) -> list[Path]:
     path = Path(text)
     full = Path(os.path.normpath(path if path.is_absolute() else base / path))
     if _GLOB_CHARS.intersection(text):
-        found = sorted({Path(m).resolve() for m in glob.glob(str(full), recursive=True)
-                        if Path(m).is_file()})
+        found = sorted(
+            {Path(m).resolve() for m in glob.glob(str(full), recursive=True) if Path(m).is_file()}
+        )
         if not found:
-            raise StudyError(f"{what} pattern {excerpt(text)} matches no file (looked for {full})",
-                             where, "check the pattern; paths are relative to the study file")
+            raise StudyError(
+                f"{what} pattern {excerpt(text)} matches no file (looked for {full})",
+                where,
+                "check the pattern; paths are relative to the study file",
+            )
         return found
     if not full.exists():
-        raise StudyError(f"{what} file {excerpt(text)} not found (looked for {full})", where,
-                         "check the path; paths are relative to the study file")
+        raise StudyError(
+            f"{what} file {excerpt(text)} not found (looked for {full})",
+            where,
+            "check the path; paths are relative to the study file",
+        )
     if not full.is_file():
-        raise StudyError(f"{what} path {excerpt(text)} is not a file (looked for {full})", where,
-                         "name a file, or a glob such as dir/*.csv")
+        raise StudyError(
+            f"{what} path {excerpt(text)} is not a file (looked for {full})",
+            where,
+            "name a file, or a glob such as dir/*.csv",
+        )
     return [full.resolve()]
 
 
-def _resolve_problems(config: StudyConfig, base: Path, shown: str
-                      ) -> tuple[tuple[Path, ...], tuple[float, ...]]:
+def _resolve_problems(
+    config: StudyConfig, base: Path, shown: str
+) -> tuple[tuple[Path, ...], tuple[float, ...]]:
     weight_of: dict[Path, tuple[float, int]] = {}
     for index, entry in enumerate(config.problems):
         where = _where(shown, ("problems", index))
         for file in _resolve_entry(entry.path, base, where, "problem"):
             if file in weight_of and weight_of[file][0] != entry.weight:
                 first_weight, first_index = weight_of[file]
-                raise StudyError(f"{file} is matched by problems[{first_index}] with weight "
-                                 f"{first_weight:g} and by problems[{index}] with weight "
-                                 f"{entry.weight:g}", where,
-                                 "give each trace one weight: narrow one of the patterns")
+                raise StudyError(
+                    f"{file} is matched by problems[{first_index}] with weight "
+                    f"{first_weight:g} and by problems[{index}] with weight "
+                    f"{entry.weight:g}",
+                    where,
+                    "give each trace one weight: narrow one of the patterns",
+                )
             weight_of.setdefault(file, (entry.weight, index))
     files = tuple(sorted(weight_of, key=str))
     return files, tuple(weight_of[f][0] for f in files)
@@ -778,8 +881,9 @@ def _listing(word: str, known: Sequence[str]) -> str:
     return shown
 
 
-def _resolve_kind(kind: str, selection: str | tuple[str, ...], catalog: Catalog,
-                  shown: str) -> list[str]:
+def _resolve_kind(
+    kind: str, selection: str | tuple[str, ...], catalog: Catalog, shown: str
+) -> list[str]:
     table: Mapping[str, Any] = getattr(catalog, kind)
     if selection == "all":
         return list(table)
@@ -793,14 +897,23 @@ def _resolve_kind(kind: str, selection: str | tuple[str, ...], catalog: Catalog,
         files = ", ".join(catalog.files)
         if cid in catalog:
             other = catalog.get(cid).kind
-            raise StudyError(f"{excerpt(cid)} is a {other}, not a {singular}", where,
-                             f"list it under design_space.{other}s" +
-                             (f"; known {kind}: {_listing(cid, list(table))}" if table else ""))
+            raise StudyError(
+                f"{excerpt(cid)} is a {other}, not a {singular}",
+                where,
+                f"list it under design_space.{other}s"
+                + (f"; known {kind}: {_listing(cid, list(table))}" if table else ""),
+            )
         if not table:
-            raise StudyError(f"unknown {singular} id {excerpt(cid)}", where,
-                             f"the catalogues ({files}) have no {kind}")
-        raise StudyError(f"unknown {singular} id {excerpt(cid)}", where,
-                         f"known {kind} in {files}: {_listing(cid, list(table))}")
+            raise StudyError(
+                f"unknown {singular} id {excerpt(cid)}",
+                where,
+                f"the catalogues ({files}) have no {kind}",
+            )
+        raise StudyError(
+            f"unknown {singular} id {excerpt(cid)}",
+            where,
+            f"known {kind} in {files}: {_listing(cid, list(table))}",
+        )
     return list(selection)
 
 
@@ -809,13 +922,21 @@ def _adhoc_springs(config: StudyConfig, catalog: Catalog, shown: str) -> list[Sp
     for index, rate in enumerate(config.design_space.spring_rates_nm_per_rad):
         sid = spring_id_for_rate(rate)
         if sid in catalog:
-            raise StudyError(f"the ad-hoc spring id {sid!r} is already a catalogue id "
-                             f"({catalog.location_of(sid)})",
-                             _where(shown, ("design_space", "spring_rates_nm_per_rad", index)),
-                             "list that spring by its id under design_space.springs instead")
-        springs.append(Spring(id=sid, rate_nm_per_rad=rate, mass_kg=0.0, cost_usd=0.0,
-                              notes=f"from spring_rates_nm_per_rad in {shown}; mass and cost "
-                              "unknown (0)"))
+            raise StudyError(
+                f"the ad-hoc spring id {sid!r} is already a catalogue id "
+                f"({catalog.location_of(sid)})",
+                _where(shown, ("design_space", "spring_rates_nm_per_rad", index)),
+                "list that spring by its id under design_space.springs instead",
+            )
+        springs.append(
+            Spring(
+                id=sid,
+                rate_nm_per_rad=rate,
+                mass_kg=0.0,
+                cost_usd=0.0,
+                notes=f"from spring_rates_nm_per_rad in {shown}; mass and cost unknown (0)",
+            )
+        )
     return springs
 
 
@@ -860,8 +981,9 @@ def _first_index(base: np.ndarray, values: np.ndarray, bound: float, strict: boo
     return j
 
 
-def _sum_extent(values: Sequence[np.ndarray], lo: float, hi: float
-                ) -> tuple[bool, float | None, float | None]:
+def _sum_extent(
+    values: Sequence[np.ndarray], lo: float, hi: float
+) -> tuple[bool, float | None, float | None]:
     """Over every non-empty design: does a sum lie in [lo, hi], and the nearest outside.
 
     Parameters
@@ -883,7 +1005,7 @@ def _sum_extent(values: Sequence[np.ndarray], lo: float, hi: float
     found, below, above = False, -np.inf, np.inf
     step = max(1, 2**20 // max(len(b), 1))
     for start in range(0, len(s), step):
-        sb = (s[start:start + step, None] + b[None, :]).ravel()
+        sb = (s[start : start + step, None] + b[None, :]).ravel()
         groups = [(sb, m_all)]
         if start == 0:  # (no spring, no brake) must take a motor: the empty design is excluded
             groups = [(sb[1:], m_all), (sb[:1], m_some)]
@@ -898,8 +1020,9 @@ def _sum_extent(values: Sequence[np.ndarray], lo: float, hi: float
                 below = max(below, float(np.max((base + m[np.maximum(j_lo - 1, 0)])[has_below])))
             has_above = j_hi < len(m)
             if has_above.any():
-                above = min(above, float(np.min((base + m[np.minimum(j_hi, len(m) - 1)])
-                                                [has_above])))
+                above = min(
+                    above, float(np.min((base + m[np.minimum(j_hi, len(m) - 1)])[has_above]))
+                )
     return (found, below if np.isfinite(below) else None, above if np.isfinite(above) else None)
 
 
@@ -908,36 +1031,51 @@ def _check_bounds(config: StudyConfig, parts: Sequence[Sequence[Any]], shown: st
     for metric, bound in config.constraints.items():
         loc = ("constraints", metric)
         if bound.max is not None and bound.max < 0.0:
-            raise StudyError(f"impossible constraint: {metric} is never negative, but max is "
-                             f"{bound.max:g}", _where(shown, (*loc, "max")),
-                             "give a max >= 0 or remove the constraint")
+            raise StudyError(
+                f"impossible constraint: {metric} is never negative, but max is {bound.max:g}",
+                _where(shown, (*loc, "max")),
+                "give a max >= 0 or remove the constraint",
+            )
         if metric in _PCT_METRICS and bound.min is not None and bound.min > 100.0:
-            raise StudyError(f"impossible constraint: {metric} is a share of at most 100 %, but "
-                             f"min is {bound.min:g}", _where(shown, (*loc, "min")),
-                             "give a min <= 100 or remove the constraint")
+            raise StudyError(
+                f"impossible constraint: {metric} is a share of at most 100 %, but "
+                f"min is {bound.min:g}",
+                _where(shown, (*loc, "min")),
+                "give a min <= 100 or remove the constraint",
+            )
         if metric not in _PART_METRICS:
             continue
         unit, low_word, high_word, adjective = (
-            ("USD", "cheapest", "dearest", "cheaper") if metric == "cost_usd"
-            else ("kg", "lightest", "heaviest", "lighter"))
+            ("USD", "cheapest", "dearest", "cheaper")
+            if metric == "cost_usd"
+            else ("kg", "lightest", "heaviest", "lighter")
+        )
         values = [np.array([getattr(p, metric) for p in kind], dtype=float) for kind in parts]
         found, below, above = _sum_extent(values, bound.lower, bound.upper)
         if found:
             continue
-        if below is None:   # every design is above the max
+        if below is None:  # every design is above the max
             least = min((p for kind in parts for p in kind), key=lambda p: getattr(p, metric))
             value = getattr(least, metric)
-            raise StudyError(f"impossible constraint: {metric} max {bound.max:g} is below the "
-                             f"{low_word} design, {value:g} {unit} ({least.id} alone)",
-                             _where(shown, (*loc, "max")),
-                             f"raise the max to at least {value:g} or add {adjective} parts")
-        if above is None:   # every design is below the min
-            raise StudyError(f"impossible constraint: {metric} min {bound.min:g} is above the "
-                             f"{high_word} design, {below:g} {unit}",
-                             _where(shown, (*loc, "min")), f"lower the min to at most {below:g}")
-        raise StudyError(f"impossible constraint: no design has {bound.describe(metric)}; the "
-                         f"nearest designs have {below:g} and {above:g} {unit}",
-                         _where(shown, loc), "widen the range")
+            raise StudyError(
+                f"impossible constraint: {metric} max {bound.max:g} is below the "
+                f"{low_word} design, {value:g} {unit} ({least.id} alone)",
+                _where(shown, (*loc, "max")),
+                f"raise the max to at least {value:g} or add {adjective} parts",
+            )
+        if above is None:  # every design is below the min
+            raise StudyError(
+                f"impossible constraint: {metric} min {bound.min:g} is above the "
+                f"{high_word} design, {below:g} {unit}",
+                _where(shown, (*loc, "min")),
+                f"lower the min to at most {below:g}",
+            )
+        raise StudyError(
+            f"impossible constraint: no design has {bound.describe(metric)}; the "
+            f"nearest designs have {below:g} and {above:g} {unit}",
+            _where(shown, loc),
+            "widen the range",
+        )
 
 
 # ---------------------------------------------------------------------- the study
@@ -1035,15 +1173,17 @@ class Study:
             mask = ok if mask is None else mask & ok
         if mask is not None:
             return np.asarray(mask, dtype=bool)
-        if isinstance(table, Mapping):   # no constraints: as many rows as the columns have
+        if isinstance(table, Mapping):  # no constraints: as many rows as the columns have
             first = next(iter(table.values()), None)
             return np.ones(0 if first is None else len(np.asarray(first)), dtype=bool)
-        return np.ones(len(table), dtype=bool)   # a DataFrame
+        return np.ones(len(table), dtype=bool)  # a DataFrame
 
     def __repr__(self) -> str:
-        return (f"Study(name={self.name!r}, traces={len(self.traces)}, springs="
-                f"{len(self.springs)}, brakes={len(self.brakes)}, motors={len(self.motors)}, "
-                f"designs={self.n_designs})")
+        return (
+            f"Study(name={self.name!r}, traces={len(self.traces)}, springs="
+            f"{len(self.springs)}, brakes={len(self.brakes)}, motors={len(self.motors)}, "
+            f"designs={self.n_designs})"
+        )
 
 
 def load_study(path: str | Path) -> Study:
@@ -1091,9 +1231,11 @@ def load_study(path: str | Path) -> Study:
     motors = tuple(catalog.motor(i) for i in ids["motors"])
     if not (springs or brakes or motors):
         reasons = "; ".join(_empty_reason(k, getattr(space, k), len(adhoc)) for k in _KINDS)
-        raise StudyError(f"the design space has no design ({reasons})",
-                         _where(shown, ("design_space",)),
-                         "allow at least one spring, brake or motor, e.g. motors: all")
+        raise StudyError(
+            f"the design space has no design ({reasons})",
+            _where(shown, ("design_space",)),
+            "allow at least one spring, brake or motor, e.g. motors: all",
+        )
     _check_bounds(config, (springs, brakes, motors), shown)
 
     if config.output is not None:
@@ -1101,9 +1243,19 @@ def load_study(path: str | Path) -> Study:
         output_dir = out if out.is_absolute() else base / out
     else:
         output_dir = base / "out" / config.name
-    return Study(path=path, config=config, problem_paths=problem_paths,
-                 problem_weights=weights, traces=traces, catalog_paths=catalog_paths,
-                 catalog=catalog, spring_ids=tuple(s.id for s in springs),
-                 brake_ids=tuple(b.id for b in brakes), motor_ids=tuple(m.id for m in motors),
-                 springs=springs, brakes=brakes, motors=motors,
-                 output_dir=Path(os.path.normpath(output_dir)))
+    return Study(
+        path=path,
+        config=config,
+        problem_paths=problem_paths,
+        problem_weights=weights,
+        traces=traces,
+        catalog_paths=catalog_paths,
+        catalog=catalog,
+        spring_ids=tuple(s.id for s in springs),
+        brake_ids=tuple(b.id for b in brakes),
+        motor_ids=tuple(m.id for m in motors),
+        springs=springs,
+        brakes=brakes,
+        motors=motors,
+        output_dir=Path(os.path.normpath(output_dir)),
+    )

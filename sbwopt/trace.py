@@ -62,9 +62,15 @@ LIMITS: dict[str, float] = {
     "lat_accel_m_s2": 200.0,  # m/s², about 20 g
     "yaw_rate_rad_s": 100.0,  # rad/s
 }
-_SI_UNIT = {"time_s": "s", "steer_angle_rad": "rad", "steer_rate_rad_s": "rad/s",
-            "torque_nm": "N·m", "speed_m_s": "m/s", "lat_accel_m_s2": "m/s²",
-            "yaw_rate_rad_s": "rad/s"}
+_SI_UNIT = {
+    "time_s": "s",
+    "steer_angle_rad": "rad",
+    "steer_rate_rad_s": "rad/s",
+    "torque_nm": "N·m",
+    "speed_m_s": "m/s",
+    "lat_accel_m_s2": "m/s²",
+    "yaw_rate_rad_s": "rad/s",
+}
 #: shortest accepted time step, s (a 1 MHz record)
 MIN_STEP_S = 1e-6
 #: most samples of a trace, and most lines of a trace file (comment and blank lines included)
@@ -155,9 +161,19 @@ class Trace:
 
     # ------------------------------------------------------------------ build
     @classmethod
-    def from_arrays(cls, time_s, steer_angle_rad, torque_nm, steer_rate_rad_s=None, *,
-                    speed_m_s=None, lat_accel_m_s2=None, yaw_rate_rad_s=None,
-                    name: str = "trace", source: str | None = None) -> Trace:
+    def from_arrays(
+        cls,
+        time_s,
+        steer_angle_rad,
+        torque_nm,
+        steer_rate_rad_s=None,
+        *,
+        speed_m_s=None,
+        lat_accel_m_s2=None,
+        yaw_rate_rad_s=None,
+        name: str = "trace",
+        source: str | None = None,
+    ) -> Trace:
         """Validate arrays and build a trace; a missing rate is derived.
 
         Raises
@@ -168,9 +184,15 @@ class Trace:
             or non-uniform time, or a step below :data:`MIN_STEP_S`.
         """
         where = source or name
-        cols = {"time_s": time_s, "steer_angle_rad": steer_angle_rad, "torque_nm": torque_nm,
-                "steer_rate_rad_s": steer_rate_rad_s, "speed_m_s": speed_m_s,
-                "lat_accel_m_s2": lat_accel_m_s2, "yaw_rate_rad_s": yaw_rate_rad_s}
+        cols = {
+            "time_s": time_s,
+            "steer_angle_rad": steer_angle_rad,
+            "torque_nm": torque_nm,
+            "steer_rate_rad_s": steer_rate_rad_s,
+            "speed_m_s": speed_m_s,
+            "lat_accel_m_s2": lat_accel_m_s2,
+            "yaw_rate_rad_s": yaw_rate_rad_s,
+        }
         arrs: dict[str, np.ndarray | None] = {}
         for key, val in cols.items():
             if val is None:
@@ -178,19 +200,24 @@ class Trace:
                 continue
             a = np.asarray(val, dtype=float)
             if a.ndim != 1:
-                raise TraceError(f"column {key} must be one-dimensional, got shape {a.shape}",
-                                 where)
+                raise TraceError(
+                    f"column {key} must be one-dimensional, got shape {a.shape}", where
+                )
             arrs[key] = a
         n = len(_required(arrs, "time_s"))
         for key, col in arrs.items():
             if col is not None and len(col) != n:
-                raise TraceError(f"column {key} has {len(col)} samples but time_s has {n}",
-                                 where)
+                raise TraceError(f"column {key} has {len(col)} samples but time_s has {n}", where)
         return cls._checked(arrs, name, source, _sample_locator(where))
 
     @classmethod
-    def _checked(cls, arrs: dict[str, np.ndarray | None], name: str, source: str | None,
-                 loc: Callable[[int], str]) -> Trace:
+    def _checked(
+        cls,
+        arrs: dict[str, np.ndarray | None],
+        name: str,
+        source: str | None,
+        loc: Callable[[int], str],
+    ) -> Trace:
         """Check equal-length SI arrays, derive a missing rate and build the trace.
 
         ``loc(i)`` names sample ``i`` in messages (a sample index or a file line).
@@ -199,19 +226,26 @@ class Trace:
         time_s = _required(arrs, "time_s")
         n = len(time_s)
         if n < 2:
-            raise TraceError(f"a trace needs at least 2 samples, got {n}", where,
-                             "record a longer run")
+            raise TraceError(
+                f"a trace needs at least 2 samples, got {n}", where, "record a longer run"
+            )
         if n > MAX_SAMPLES:
-            raise TraceError(f"a trace holds at most {MAX_SAMPLES} samples, got {n}", where,
-                             "split the record or resample it onto a coarser time grid")
+            raise TraceError(
+                f"a trace holds at most {MAX_SAMPLES} samples, got {n}",
+                where,
+                "split the record or resample it onto a coarser time grid",
+            )
         for key, a in arrs.items():
             if a is None:
                 continue
             bad = ~np.isfinite(a)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
-                raise TraceError(f"column {key}: value {float(a[i])} is not finite", loc(i),
-                                 "remove or fill the gap in the record")
+                raise TraceError(
+                    f"column {key}: value {float(a[i])} is not finite",
+                    loc(i),
+                    "remove or fill the gap in the record",
+                )
             _check_range(key, a, loc)
         _check_time(time_s, loc)
         angle = _required(arrs, "steer_angle_rad")
@@ -219,12 +253,17 @@ class Trace:
         if rate is None:
             rate = derive_rate(time_s, angle)
             _check_range("steer_rate_rad_s", rate, loc, derived=True)
-        return cls(time_s=_frozen(time_s), steer_angle_rad=_frozen(angle),
-                   steer_rate_rad_s=_frozen(rate),
-                   torque_nm=_frozen(_required(arrs, "torque_nm")),
-                   speed_m_s=_frozen(arrs["speed_m_s"]),
-                   lat_accel_m_s2=_frozen(arrs["lat_accel_m_s2"]),
-                   yaw_rate_rad_s=_frozen(arrs["yaw_rate_rad_s"]), name=name, source=source)
+        return cls(
+            time_s=_frozen(time_s),
+            steer_angle_rad=_frozen(angle),
+            steer_rate_rad_s=_frozen(rate),
+            torque_nm=_frozen(_required(arrs, "torque_nm")),
+            speed_m_s=_frozen(arrs["speed_m_s"]),
+            lat_accel_m_s2=_frozen(arrs["lat_accel_m_s2"]),
+            yaw_rate_rad_s=_frozen(arrs["yaw_rate_rad_s"]),
+            name=name,
+            source=source,
+        )
 
     # --------------------------------------------------------------- queries
     @property
@@ -249,8 +288,12 @@ class Trace:
 
     def channels(self) -> dict[str, np.ndarray]:
         """The present columns, SI-named, in file order."""
-        out = {"time_s": self.time_s, "steer_angle_rad": self.steer_angle_rad,
-               "steer_rate_rad_s": self.steer_rate_rad_s, "torque_nm": self.torque_nm}
+        out = {
+            "time_s": self.time_s,
+            "steer_angle_rad": self.steer_angle_rad,
+            "steer_rate_rad_s": self.steer_rate_rad_s,
+            "torque_nm": self.torque_nm,
+        }
         for key in ("speed_m_s", "lat_accel_m_s2", "yaw_rate_rad_s"):
             val = getattr(self, key)
             if val is not None:
@@ -273,13 +316,14 @@ class Trace:
         """
         from ._io import atomic_write_text
 
-        text = self.to_pandas().to_csv(index=False, float_format=float_format,
-                                       lineterminator="\n")
+        text = self.to_pandas().to_csv(index=False, float_format=float_format, lineterminator="\n")
         return atomic_write_text(path, text)
 
     def __repr__(self) -> str:
-        return (f"Trace(name={self.name!r}, n={self.n}, dt_s={self.dt_s:.4g}, "
-                f"duration_s={self.duration_s:.4g})")
+        return (
+            f"Trace(name={self.name!r}, n={self.n}, dt_s={self.dt_s:.4g}, "
+            f"duration_s={self.duration_s:.4g})"
+        )
 
 
 # ------------------------------------------------------------------ checks
@@ -287,9 +331,14 @@ def _sample_locator(where: str) -> Callable[[int], str]:
     return lambda i: f"{where}: sample {i}"
 
 
-def _check_range(key: str, a: np.ndarray, loc: Callable[[int], str],
-                 shown: Callable[[int], str] | None = None, derived: bool = False,
-                 column: str | None = None) -> None:
+def _check_range(
+    key: str,
+    a: np.ndarray,
+    loc: Callable[[int], str],
+    shown: Callable[[int], str] | None = None,
+    derived: bool = False,
+    column: str | None = None,
+) -> None:
     """Refuse the first sample of SI channel ``key`` beyond its limit in :data:`LIMITS`.
 
     ``loc(i)`` names sample ``i``; ``shown(i)``, if given, quotes it as the user wrote it
@@ -303,10 +352,15 @@ def _check_range(key: str, a: np.ndarray, loc: Callable[[int], str],
     unit = _SI_UNIT[key]
     si = f"{float(a[i]):.6g} {unit}"
     said = f"{shown(i)} ({si})" if shown is not None else si
-    what = (f"column {column or key}{' (derived from the angle)' if derived else ''}: value "
-            f"{said} is beyond the physical limit |{key}| <= {limit:g} {unit}")
-    fix = ("check the angle's unit and smoothness; a jump in the angle makes a huge rate"
-           if derived else "check the column's unit suffix and the record")
+    what = (
+        f"column {column or key}{' (derived from the angle)' if derived else ''}: value "
+        f"{said} is beyond the physical limit |{key}| <= {limit:g} {unit}"
+    )
+    fix = (
+        "check the angle's unit and smoothness; a jump in the angle makes a huge rate"
+        if derived
+        else "check the column's unit suffix and the record"
+    )
     raise TraceError(what, loc(i), fix)
 
 
@@ -316,43 +370,62 @@ def _check_time(t: np.ndarray, loc: Callable[[int], str]) -> None:
     bad = np.flatnonzero(d <= 0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise TraceError(f"column time_s must increase, but {float(t[i])!r} follows "
-                         f"{float(t[i - 1])!r}", loc(i),
-                         "sort the rows by time and drop repeated samples")
+        raise TraceError(
+            f"column time_s must increase, but {float(t[i])!r} follows {float(t[i - 1])!r}",
+            loc(i),
+            "sort the rows by time and drop repeated samples",
+        )
     dt = float(np.median(d))
     if dt < MIN_STEP_S:
-        raise TraceError(f"column time_s: the time step is {dt:.3g} s, below the shortest "
-                         f"accepted step of {MIN_STEP_S:g} s", loc(1),
-                         "check the time column's unit: time_s or time_ms")
+        raise TraceError(
+            f"column time_s: the time step is {dt:.3g} s, below the shortest "
+            f"accepted step of {MIN_STEP_S:g} s",
+            loc(1),
+            "check the time column's unit: time_s or time_ms",
+        )
     dev = np.abs(d - dt)
     if np.any(dev > UNIFORM_RTOL * dt):
         i = int(np.argmax(dev > UNIFORM_RTOL * dt)) + 1
-        raise TraceError(f"column time_s must have a uniform step; the step to "
-                         f"{float(t[i])!r} s is {float(d[i - 1]):.6g} s but the typical step "
-                         f"is {dt:.6g} s", loc(i), "resample the record onto a uniform time grid")
+        raise TraceError(
+            f"column time_s must have a uniform step; the step to "
+            f"{float(t[i])!r} s is {float(d[i - 1]):.6g} s but the typical step "
+            f"is {dt:.6g} s",
+            loc(i),
+            "resample the record onto a uniform time grid",
+        )
 
 
 # ------------------------------------------------------------------ reading
-def _parse_header(columns: list[str], where: str, required: tuple[str, ...],
-                  wanted: tuple[str, ...]) -> dict[str, tuple[int, str, float]]:
+def _parse_header(
+    columns: list[str], where: str, required: tuple[str, ...], wanted: tuple[str, ...]
+) -> dict[str, tuple[int, str, float]]:
     """Map quantity -> (column index, column name, factor to SI); unknown suffixes are errors."""
     found: dict[str, tuple[int, str, float]] = {}
     for index, name in enumerate(columns):
         for qty in sorted(_COLUMNS, key=len, reverse=True):
             if name == qty or name.startswith(qty + "_"):
-                suffix = name[len(qty) + 1:]
+                suffix = name[len(qty) + 1 :]
                 units = _COLUMNS[qty]
                 accepted = ", ".join(f"{qty}_{s}" for s in units)
                 if not suffix:
-                    raise TraceError(f"column {excerpt(name)} has no unit suffix", where,
-                                     f"use one of {accepted}")
+                    raise TraceError(
+                        f"column {excerpt(name)} has no unit suffix",
+                        where,
+                        f"use one of {accepted}",
+                    )
                 if suffix not in units:
-                    raise TraceError(f"column {excerpt(name)} has unknown unit suffix "
-                                     f"{excerpt(suffix)}", where, f"use one of {accepted}")
+                    raise TraceError(
+                        f"column {excerpt(name)} has unknown unit suffix {excerpt(suffix)}",
+                        where,
+                        f"use one of {accepted}",
+                    )
                 if qty in found:
                     first = found[qty][1]
-                    what = (f"column {name!r} appears twice" if first == name else
-                            f"columns {first!r} and {name!r} both give {qty}")
+                    what = (
+                        f"column {name!r} appears twice"
+                        if first == name
+                        else f"columns {first!r} and {name!r} both give {qty}"
+                    )
                     raise TraceError(what, where, "keep one of them")
                 if qty in wanted:
                     found[qty] = (index, name, units[suffix])
@@ -361,8 +434,9 @@ def _parse_header(columns: list[str], where: str, required: tuple[str, ...],
     for qty in required:
         if qty not in found:
             accepted = " or ".join(f"{qty}_{s}" for s in _COLUMNS[qty])
-            raise TraceError(f"missing required column {accepted}", where,
-                             f"the header needs {need}")
+            raise TraceError(
+                f"missing required column {accepted}", where, f"the header needs {need}"
+            )
     return found
 
 
@@ -373,40 +447,53 @@ def _read_bytes(path: Path, where: str) -> bytes:
     except FileNotFoundError:
         raise TraceError("file not found", where, "check the path") from None
     except OSError as exc:
-        raise TraceError(f"cannot read the file ({exc.strerror or type(exc).__name__})", where,
-                         "check the path and its permissions") from None
+        raise TraceError(
+            f"cannot read the file ({exc.strerror or type(exc).__name__})",
+            where,
+            "check the path and its permissions",
+        ) from None
     if stat.S_ISDIR(info.st_mode):
-        raise TraceError("this is a directory, not a trace file", where,
-                         "give the path of a trace CSV file")
+        raise TraceError(
+            "this is a directory, not a trace file", where, "give the path of a trace CSV file"
+        )
     if not stat.S_ISREG(info.st_mode):
         raise TraceError("not a regular file", where, "give the path of a trace CSV file")
     if info.st_size > MAX_FILE_BYTES:
-        raise TraceError(f"the file has {info.st_size} bytes; a trace file has at most "
-                         f"{MAX_FILE_BYTES}", where,
-                         "split the record or resample it onto a coarser time grid")
+        raise TraceError(
+            f"the file has {info.st_size} bytes; a trace file has at most {MAX_FILE_BYTES}",
+            where,
+            "split the record or resample it onto a coarser time grid",
+        )
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise TraceError(f"cannot read the file ({exc.strerror or type(exc).__name__})", where,
-                         "check the file's permissions") from None
+        raise TraceError(
+            f"cannot read the file ({exc.strerror or type(exc).__name__})",
+            where,
+            "check the file's permissions",
+        ) from None
     if data.startswith(codecs.BOM_UTF8):
-        data = data[len(codecs.BOM_UTF8):]
+        data = data[len(codecs.BOM_UTF8) :]
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
     nul = data.find(b"\x00")
     if nul >= 0:
         line = data.count(b"\n", 0, nul) + 1
-        raise TraceError("the line holds a NUL byte: the file is binary (or UTF-16), not CSV "
-                         "text", f"{where}: line {line}",
-                         "export the record as UTF-8 comma-separated text")
+        raise TraceError(
+            "the line holds a NUL byte: the file is binary (or UTF-16), not CSV text",
+            f"{where}: line {line}",
+            "export the record as UTF-8 comma-separated text",
+        )
     try:
         if not data.isascii():
             data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
-        raise TraceError(f"the line is not UTF-8 text (byte {data[exc.start]:#04x})",
-                         f"{where}: line {line}",
-                         "export the record as UTF-8 comma-separated text") from None
+        raise TraceError(
+            f"the line is not UTF-8 text (byte {data[exc.start]:#04x})",
+            f"{where}: line {line}",
+            "export the record as UTF-8 comma-separated text",
+        ) from None
     return data
 
 
@@ -415,17 +502,26 @@ def _split_quoted(line: str, where: str) -> list[str]:
     try:
         return next(csv.reader([line], strict=True))
     except csv.Error as exc:
-        what = ("a quote opened on this line is never closed" if "end of data" in str(exc)
-                else f"broken quoting: {exc}")
-        raise TraceError(what, where, "close the quote on the line it opens or remove the stray "
-                         "'\"'; a cell cannot hold a line break") from None
+        what = (
+            "a quote opened on this line is never closed"
+            if "end of data" in str(exc)
+            else f"broken quoting: {exc}"
+        )
+        raise TraceError(
+            what,
+            where,
+            "close the quote on the line it opens or remove the stray "
+            "'\"'; a cell cannot hold a line break",
+        ) from None
 
 
 def _positions(buf: np.ndarray, byte: bytes, chunk: int = 1 << 23) -> np.ndarray:
     """Sorted offsets of ``byte`` in ``buf`` (int32: files are below 2 GiB), found chunk by
     chunk so that no file-sized temporary is made."""
-    parts = [np.flatnonzero(buf[a:a + chunk] == ord(byte)).astype(np.int32) + np.int32(a)
-             for a in range(0, len(buf), chunk)]
+    parts = [
+        np.flatnonzero(buf[a : a + chunk] == ord(byte)).astype(np.int32) + np.int32(a)
+        for a in range(0, len(buf), chunk)
+    ]
     return np.concatenate(parts) if parts else np.empty(0, np.int32)
 
 
@@ -449,32 +545,39 @@ class _Table:
         if not data.endswith(b"\n"):
             ends = np.append(ends, len(data))
         if ends.size > MAX_SAMPLES:
-            raise TraceError(f"the file has {ends.size} lines; a trace file has at most "
-                             f"{MAX_SAMPLES}", where,
-                             "split the record or resample it onto a coarser time grid")
+            raise TraceError(
+                f"the file has {ends.size} lines; a trace file has at most {MAX_SAMPLES}",
+                where,
+                "split the record or resample it onto a coarser time grid",
+            )
         starts = np.zeros_like(ends)
         starts[1:] = ends[:-1] + 1
         lengths = ends - starts
         if lengths.size and int(lengths.max()) > MAX_LINE_BYTES:
             i = int(np.argmax(lengths > MAX_LINE_BYTES))
-            raise TraceError(f"the line has {int(lengths[i])} bytes; a trace line has at most "
-                             f"{MAX_LINE_BYTES}", f"{where}: line {i + 1}",
-                             "split the file into lines of one sample each")
+            raise TraceError(
+                f"the line has {int(lengths[i])} bytes; a trace line has at most {MAX_LINE_BYTES}",
+                f"{where}: line {i + 1}",
+                "split the file into lines of one sample each",
+            )
         first = np.zeros(ends.size, np.uint8)
         first[lengths > 0] = buf[starts[lengths > 0]]
         skip = (lengths == 0) | (first == ord("#"))
         blank = np.isin(first, np.frombuffer(b" \t\x0b\x0c", np.uint8))
         for i in np.flatnonzero(blank).tolist():
-            rest = data[starts[i]:ends[i]].lstrip()  # rare: a line opening with blanks
+            rest = data[starts[i] : ends[i]].lstrip()  # rare: a line opening with blanks
             skip[i] = not rest or rest.startswith(b"#")
         rows = np.flatnonzero(~skip)
         if not rows.size:
-            what = "file is empty" if not data.strip() else \
-                "the file has comment lines only, no header"
+            what = (
+                "file is empty"
+                if not data.strip()
+                else "the file has comment lines only, no header"
+            )
             raise TraceError(what, where, "a trace CSV needs a header and data rows")
         self.header_line = int(rows[0]) + 1
         self.hwhere = f"{where}: line {self.header_line} (header)"
-        header = data[starts[rows[0]]:ends[rows[0]]].decode("utf-8")
+        header = data[starts[rows[0]] : ends[rows[0]]].decode("utf-8")
         cells = _split_quoted(header, self.hwhere) if '"' in header else header.split(",")
         self.header = [c.strip() for c in cells]
         rows = rows[1:]
@@ -492,11 +595,18 @@ class _Table:
         if ragged.size:
             j = int(ragged[0])
             k, m = int(counts[j]), len(self.header)
-            fix = ("name every column in the header, or remove the extra fields; a trailing "
-                   "comma adds an empty one" if k > m else
-                   "fill the missing fields or remove the row")
-            raise TraceError(f"the row has {k} fields but the header (line {self.header_line}) "
-                             f"names {m} columns", self.at(j), fix)
+            fix = (
+                "name every column in the header, or remove the extra fields; a trailing "
+                "comma adds an empty one"
+                if k > m
+                else "fill the missing fields or remove the row"
+            )
+            raise TraceError(
+                f"the row has {k} fields but the header (line {self.header_line}) "
+                f"names {m} columns",
+                self.at(j),
+                fix,
+            )
 
     @property
     def n(self) -> int:
@@ -512,11 +622,11 @@ class _Table:
         quoted fields made ``;`` (such a field is no number, so it stays one)."""
         if j in self.quoted:
             return ",".join(f.replace(",", ";") for f in self.quoted[j]).encode("utf-8")
-        return self.data[self.starts[j]:self.ends[j]]
+        return self.data[self.starts[j] : self.ends[j]]
 
     def line(self, j: int) -> str:
         """Data row ``j`` as written."""
-        return self.data[self.starts[j]:self.ends[j]].decode("utf-8")
+        return self.data[self.starts[j] : self.ends[j]].decode("utf-8")
 
     def cell(self, j: int, col: int) -> str:
         """The text of data row ``j``, column ``col`` (stripped)."""
@@ -541,10 +651,21 @@ class _Table:
         text = io.BytesIO(payload)
 
         def read(dtype: type[float] | type[str], keep_default_na: bool = True) -> pd.DataFrame:
-            return pd.read_csv(text, dtype=dtype, keep_default_na=keep_default_na, header=None,
-                               usecols=cols, na_filter=False, skipinitialspace=True,
-                               quoting=csv.QUOTE_NONE, skip_blank_lines=False, engine="c",
-                               encoding="utf-8", skiprows=skip, nrows=self.n)
+            return pd.read_csv(
+                text,
+                dtype=dtype,
+                keep_default_na=keep_default_na,
+                header=None,
+                usecols=cols,
+                na_filter=False,
+                skipinitialspace=True,
+                quoting=csv.QUOTE_NONE,
+                skip_blank_lines=False,
+                engine="c",
+                encoding="utf-8",
+                skiprows=skip,
+                nrows=self.n,
+            )
 
         try:
             df = read(float)
@@ -558,9 +679,12 @@ class _Table:
         return out
 
     def not_a_number(self, j: int, col: int) -> TraceError:
-        return TraceError(f"column {self.header[col]}: value {excerpt(self.cell(j, col))} is "
-                          "not a finite number", self.at(j),
-                          "fill or remove the row; values must be finite numbers")
+        return TraceError(
+            f"column {self.header[col]}: value {excerpt(self.cell(j, col))} is "
+            "not a finite number",
+            self.at(j),
+            "fill or remove the row; values must be finite numbers",
+        )
 
 
 def _first_flagged(flags: dict[str, np.ndarray], order: dict[str, int]) -> tuple[str, int] | None:
@@ -572,16 +696,20 @@ def _first_flagged(flags: dict[str, np.ndarray], order: dict[str, int]) -> tuple
     return key, first[key]
 
 
-def _read_table(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...],
-                min_rows: int) -> tuple[dict[str, np.ndarray], _Table]:
+def _read_table(
+    path: str | Path, required: tuple[str, ...], optional: tuple[str, ...], min_rows: int
+) -> tuple[dict[str, np.ndarray], _Table]:
     """The checked SI channels of a trace CSV, and the table they came from."""
     path = Path(path)
     where = str(path)
     table = _Table(_read_bytes(path, where), where)
     found = _parse_header(table.header, table.hwhere, required, required + optional)
     if table.n < min_rows:
-        raise TraceError(f"a trace needs at least {min_rows} data rows, got {table.n}", where,
-                         "record a longer run")
+        raise TraceError(
+            f"a trace needs at least {min_rows} data rows, got {table.n}",
+            where,
+            "record a longer run",
+        )
     column = {_SI_NAME[qty]: index for qty, (index, _, _) in found.items()}
     values = table.numbers(sorted(column.values()))
     raw = {key: values[index] for key, index in column.items()}
@@ -592,15 +720,23 @@ def _read_table(path: str | Path, required: tuple[str, ...], optional: tuple[str
     over = _first_flagged({key: np.abs(a) > LIMITS[key] for key, a in arrs.items()}, column)
     if over is not None:
         key = over[0]
-        _check_range(key, arrs[key], table.at, lambda j: excerpt(table.cell(j, column[key])),
-                     column=table.header[column[key]])
+        _check_range(
+            key,
+            arrs[key],
+            table.at,
+            lambda j: excerpt(table.cell(j, column[key])),
+            column=table.header[column[key]],
+        )
     _check_time(arrs["time_s"], table.at)
     return arrs, table
 
 
-def read_channels(path: str | Path, required: tuple[str, ...] = _REQUIRED,
-                  optional: tuple[str, ...] = ("steer_rate",) + _OPTIONAL,
-                  min_rows: int = 2) -> dict[str, np.ndarray]:
+def read_channels(
+    path: str | Path,
+    required: tuple[str, ...] = _REQUIRED,
+    optional: tuple[str, ...] = ("steer_rate",) + _OPTIONAL,
+    min_rows: int = 2,
+) -> dict[str, np.ndarray]:
     """Read and check the uniformly sampled channels of a CSV, converted to SI.
 
     Parameters

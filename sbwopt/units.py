@@ -93,8 +93,9 @@ _MAX_EXPONENT = 9
 _MAX_PARENS = 3
 _MAX_NAME_CHARS = 40
 #: base names (pint's, without prefix) of the dimensionless units that are angles
-_ANGLES = frozenset({"radian", "degree", "revolution", "turn", "arcminute", "arcsecond",
-                     "gradian", "steradian"})
+_ANGLES = frozenset(
+    {"radian", "degree", "revolution", "turn", "arcminute", "arcsecond", "gradian", "steradian"}
+)
 
 
 def parse_number(text: str) -> float | None:
@@ -187,9 +188,11 @@ class _UnitParser:
             self.pos += 1
             exp = self.take()
             if not re.fullmatch(r"-?\d", exp):
-                raise _UnitSyntaxError(f"an exponent must be a whole number from "
-                                       f"-{_MAX_EXPONENT} to {_MAX_EXPONENT}, found "
-                                       f"{excerpt(exp)}")
+                raise _UnitSyntaxError(
+                    f"an exponent must be a whole number from "
+                    f"-{_MAX_EXPONENT} to {_MAX_EXPONENT}, found "
+                    f"{excerpt(exp)}"
+                )
             base = f"{base}**{exp}"
         return base
 
@@ -264,9 +267,12 @@ def _refuse(what: str, value: str, unit: str, where: str) -> InputFileError:
 
 def _quantity(text: str, unit: str, where: str) -> float:
     if len(text) > MAX_QUANTITY_CHARS:
-        raise InputFileError(f"cannot parse quantity: longer than {MAX_QUANTITY_CHARS} "
-                             f"characters, got {excerpt(text)}", where,
-                             f"write it like '0.102 N*m/deg'; the key's unit is {unit}")
+        raise InputFileError(
+            f"cannot parse quantity: longer than {MAX_QUANTITY_CHARS} "
+            f"characters, got {excerpt(text)}",
+            where,
+            f"write it like '0.102 N*m/deg'; the key's unit is {unit}",
+        )
     match = _LEAD_RE.fullmatch(text)
     if match is None:
         raise _refuse("cannot parse quantity: expected a number, then a unit", text, unit, where)
@@ -286,19 +292,23 @@ def _quantity(text: str, unit: str, where: str) -> float:
         return magnitude
     rule = _family_rule(unit, bases)
     if rule is not None:
-        raise InputFileError(f"quantity {excerpt(text)} does not fit: {rule}", where,
-                             f"give a value in units of {unit}")
+        raise InputFileError(
+            f"quantity {excerpt(text)} does not fit: {rule}",
+            where,
+            f"give a value in units of {unit}",
+        )
     from pint import DimensionalityError
 
     try:
         factor = float(registry().Quantity(1.0, source).to(_unit(unit)).magnitude)
     except DimensionalityError:
-        raise InputFileError(f"quantity {excerpt(text)} has units {source:~}, which cannot be "
-                             f"converted to {unit}", where,
-                             f"give a value in units of {unit}") from None
+        raise InputFileError(
+            f"quantity {excerpt(text)} has units {source:~}, which cannot be converted to {unit}",
+            where,
+            f"give a value in units of {unit}",
+        ) from None
     except Exception as exc:  # offset units in products and the like
-        raise _refuse(f"cannot parse quantity ({type(exc).__name__})", text, unit, where) \
-            from None
+        raise _refuse(f"cannot parse quantity ({type(exc).__name__})", text, unit, where) from None
     return magnitude * factor
 
 
@@ -328,8 +338,11 @@ def to_si(value: object, unit: str, where: str = "") -> float:
         dimension or is not finite.  The message quotes at most a short excerpt.
     """
     if isinstance(value, bool):
-        raise InputFileError(f"expected a number or quantity string, got {value!r}", where,
-                             f"give a number in {unit} or a string like '1.0 {unit}'")
+        raise InputFileError(
+            f"expected a number or quantity string, got {value!r}",
+            where,
+            f"give a number in {unit} or a string like '1.0 {unit}'",
+        )
     if isinstance(value, int):
         try:
             out = float(value)
@@ -340,9 +353,13 @@ def to_si(value: object, unit: str, where: str = "") -> float:
     elif isinstance(value, str):
         out = _quantity(value, unit, where)
     else:
-        raise InputFileError(f"expected a number or quantity string, got {excerpt(value)}",
-                             where, f"give a number in {unit}")
+        raise InputFileError(
+            f"expected a number or quantity string, got {excerpt(value)}",
+            where,
+            f"give a number in {unit}",
+        )
     if not math.isfinite(out):
-        raise InputFileError(f"value must be finite, got {excerpt(value)}", where,
-                             f"give a finite number in {unit}")
+        raise InputFileError(
+            f"value must be finite, got {excerpt(value)}", where, f"give a finite number in {unit}"
+        )
     return out

@@ -22,11 +22,22 @@ def simple_parts():
     from sbwopt.components import Motor, MRBrake, Spring
 
     spring = Spring(id="k5", rate_nm_per_rad=5.0, mass_kg=0.5, cost_usd=1.0)
-    brake = MRBrake(id="b2", coil_resistance_ohm=10.0, max_current_a=1.0,
-                    curve={"current_a": [0.0, 1.0], "torque_nm": [0.0, 2.0]},
-                    mass_kg=1.0, cost_usd=50.0)
-    motor = Motor(id="m", peak_torque_nm=3.0, torque_constant_nm_per_a=0.05, resistance_ohm=0.1,
-                  mass_kg=2.0, cost_usd=200.0)
+    brake = MRBrake(
+        id="b2",
+        coil_resistance_ohm=10.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 1.0], "torque_nm": [0.0, 2.0]},
+        mass_kg=1.0,
+        cost_usd=50.0,
+    )
+    motor = Motor(
+        id="m",
+        peak_torque_nm=3.0,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        mass_kg=2.0,
+        cost_usd=200.0,
+    )
     return spring, brake, motor
 
 
@@ -34,8 +45,10 @@ def simple_parts():
 def hand_csv(tmp_path):
     """θ = 1, 2, −1 rad, τ = 1, 3, −2 N·m: least squares k = 9/6 = 1.5 N·m/rad."""
     p = tmp_path / "hand.csv"
-    p.write_text("time_s,steer_angle_rad,steer_rate_rad_s,torque_nm\n"
-                 "0.0,1.0,0.0,1.0\n0.1,2.0,0.0,3.0\n0.2,-1.0,0.0,-2.0\n")
+    p.write_text(
+        "time_s,steer_angle_rad,steer_rate_rad_s,torque_nm\n"
+        "0.0,1.0,0.0,1.0\n0.1,2.0,0.0,3.0\n0.2,-1.0,0.0,-2.0\n"
+    )
     return p
 
 
@@ -45,8 +58,9 @@ def make_trace(theta, omega, tau, dt=0.1):
 
     theta = np.asarray(theta, float)
     t = np.arange(len(theta)) * dt
-    return Trace.from_arrays(t, theta, np.asarray(tau, float), np.asarray(omega, float),
-                             name="hand")
+    return Trace.from_arrays(
+        t, theta, np.asarray(tau, float), np.asarray(omega, float), name="hand"
+    )
 
 
 class CliOutcome:

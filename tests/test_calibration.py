@@ -32,12 +32,15 @@ def catalog(request):
 
 def test_thesis_ratios_are_the_quotients_of_its_energy_rows():
     # Tables 8-10, "Total Electric Energy": S+M, B+M, S+B+M over M
-    assert THESIS_TOTAL_ENERGY_J[48]["S+M"] / THESIS_TOTAL_ENERGY_J[48]["M"] == \
-        pytest.approx(0.594, abs=5e-4)
-    assert THESIS_TOTAL_ENERGY_J[64]["S+B+M"] / THESIS_TOTAL_ENERGY_J[64]["M"] == \
-        pytest.approx(0.120, abs=1e-3)
-    assert THESIS_TOTAL_ENERGY_J[97]["B+M"] / THESIS_TOTAL_ENERGY_J[97]["M"] == \
-        pytest.approx(0.545, abs=5e-4)
+    assert THESIS_TOTAL_ENERGY_J[48]["S+M"] / THESIS_TOTAL_ENERGY_J[48]["M"] == pytest.approx(
+        0.594, abs=5e-4
+    )
+    assert THESIS_TOTAL_ENERGY_J[64]["S+B+M"] / THESIS_TOTAL_ENERGY_J[64]["M"] == pytest.approx(
+        0.120, abs=1e-3
+    )
+    assert THESIS_TOTAL_ENERGY_J[97]["B+M"] / THESIS_TOTAL_ENERGY_J[97]["M"] == pytest.approx(
+        0.545, abs=5e-4
+    )
 
 
 def test_quantities_on_a_run_where_the_driver_only_receives_work(catalog):
@@ -58,11 +61,13 @@ def test_quantities_on_a_run_where_the_driver_only_receives_work(catalog):
         return m.resistance_ohm / m.torque_constant_nm_per_a**2
 
     e_m = loss("BN34-45EN-01LH") * c**2 * big_t
-    expected = {"E(S+M)/E(M)": loss("BN34-35EN-01LH") * spring_int / e_m,
-                "E(B+M)/E(M)": loss("BN34-35EN-01LH") * c**2 * big_t / e_m,
-                "E(S+B+M)/E(M)": loss("BN34-25EN-01LH") * spring_int / e_m,
-                "brake on, B (%)": 0.0,
-                "PI(S)": spring_int / big_t}
+    expected = {
+        "E(S+M)/E(M)": loss("BN34-35EN-01LH") * spring_int / e_m,
+        "E(B+M)/E(M)": loss("BN34-35EN-01LH") * c**2 * big_t / e_m,
+        "E(S+B+M)/E(M)": loss("BN34-25EN-01LH") * spring_int / e_m,
+        "brake on, B (%)": 0.0,
+        "PI(S)": spring_int / big_t,
+    }
     got = {r.quantity: r.sbwopt for r in fidelity(tables).rows}
     assert set(got) == set(expected)
     for q, v in expected.items():
@@ -72,8 +77,9 @@ def test_quantities_on_a_run_where_the_driver_only_receives_work(catalog):
 
 
 def _tables(energies, pi_s=1.0, pi_b=0.5, speed=97.0, on=57.2):
-    metrics = {k: SimpleNamespace(energy_j=v, brake_on_pct=on, pi_nm2=0.0)
-               for k, v in energies.items()}
+    metrics = {
+        k: SimpleNamespace(energy_j=v, brake_on_pct=on, pi_nm2=0.0) for k, v in energies.items()
+    }
     metrics["S"] = SimpleNamespace(energy_j=0.0, brake_on_pct=0.0, pi_nm2=pi_s)
     metrics["B"] = SimpleNamespace(energy_j=1.0, brake_on_pct=on, pi_nm2=pi_b)
     return SimpleNamespace(tables=(SimpleNamespace(speed_kph=speed, metrics=metrics),))
@@ -83,11 +89,15 @@ def test_orderings_allow_a_five_percent_tie_and_no_more():
     # thesis 97 km/h: S+B+M 406.62 J is 1.4 % above B+M's 401.03 J, a tie
     ok = fidelity(_tables({"M": 100.0, "S+M": 80.0, "B+M": 50.0, "S+B+M": 52.4}))
     assert [o.holds for o in ok.orderings] == [True, True, True, True]
-    bad = fidelity(_tables({"M": 100.0, "S+M": 100.0, "B+M": 84.1, "S+B+M": 52.6},
-                           pi_s=0.5, pi_b=0.5))
+    bad = fidelity(
+        _tables({"M": 100.0, "S+M": 100.0, "B+M": 84.1, "S+B+M": 52.6}, pi_s=0.5, pi_b=0.5)
+    )
     assert [(o.statement, o.holds) for o in bad.orderings] == [
-        ("E(S+B+M) ≤ E(B+M)", True), ("E(B+M) ≤ E(S+M)", True),
-        ("E(S+M) < E(M)", False), ("PI(B) < PI(S)", False)]
+        ("E(S+B+M) ≤ E(B+M)", True),
+        ("E(B+M) ≤ E(S+M)", True),
+        ("E(S+M) < E(M)", False),
+        ("PI(B) < PI(S)", False),
+    ]
     worse = fidelity(_tables({"M": 100.0, "S+M": 80.0, "B+M": 50.0, "S+B+M": 52.6}))
     assert worse.orderings[0].holds is False
     assert worse.orderings[0].margin == pytest.approx(np.log(52.6 / 52.5))
@@ -96,12 +106,22 @@ def test_orderings_allow_a_five_percent_tie_and_no_more():
 def test_tolerances_and_verdict():
     # 97 km/h thesis ratios 0.833 / 0.545 / 0.553: at +24 % a ratio is within, at +26 % not
     ref = THESIS_TOTAL_ENERGY_J[97]
-    e = {"M": 100.0, "S+M": 100.0 * 1.24 * ref["S+M"] / ref["M"],
-         "B+M": 100.0 * 1.26 * ref["B+M"] / ref["M"], "S+B+M": 100.0 * ref["S+B+M"] / ref["M"]}
+    e = {
+        "M": 100.0,
+        "S+M": 100.0 * 1.24 * ref["S+M"] / ref["M"],
+        "B+M": 100.0 * 1.26 * ref["B+M"] / ref["M"],
+        "S+B+M": 100.0 * ref["S+B+M"] / ref["M"],
+    }
     fid = fidelity(_tables(e, pi_s=1.40, pi_b=0.886 * 1.36, on=57.2 * 0.86))
     within = {r.quantity: r.within for r in fid.rows}
-    assert within == {"E(S+M)/E(M)": True, "E(B+M)/E(M)": False, "E(S+B+M)/E(M)": True,
-                      "brake on, B (%)": True, "PI(S)": True, "PI(B)": False}
+    assert within == {
+        "E(S+M)/E(M)": True,
+        "E(B+M)/E(M)": False,
+        "E(S+B+M)/E(M)": True,
+        "brake on, B (%)": True,
+        "PI(S)": True,
+        "PI(B)": False,
+    }
     assert fid.verdict().startswith("4 of 6 quantities within tolerance.")
     assert not fid.all_within
 
@@ -155,8 +175,9 @@ def test_parameter_ranges_are_physical():
     for p in CALIBRATION_PARAMETERS:
         assert 0 < p.low < p.high
         lo, hi = p.search_bounds
-        assert p.from_search(lo) == pytest.approx(p.low) and p.from_search(hi) == \
-            pytest.approx(p.high)
+        assert p.from_search(lo) == pytest.approx(p.low) and p.from_search(hi) == pytest.approx(
+            p.high
+        )
 
 
 def test_a_tiny_calibration_is_deterministic(catalog):
@@ -175,8 +196,21 @@ def test_calibrate_command_smoke(guarded_cli, root, tmp_path, monkeypatch, capsy
     from sbwopt.vehicle import load_vehicle
 
     monkeypatch.chdir(root)
-    assert main(["problems", "calibrate", "--max-evaluations", "1", "--check-seeds", "1",
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "problems",
+                "calibrate",
+                "--max-evaluations",
+                "1",
+                "--check-seeds",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "| 97 km/h | PI(B) | 0.886 |" in out
     assert "Seeds 1-1 at each speed" in out

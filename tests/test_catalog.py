@@ -81,11 +81,14 @@ class TestThesisCatalogue:
         assert len(b.curve.current_a) == 15
         assert b.torque_at_current_nm(1.0) == 5.0  # Table 6: 5.0 N*m at 1 A
 
-    @pytest.mark.parametrize("mid, peak, kt, r, mass, cost, length", [
-        ("BN34-25EN-01LH", 2.31, 0.0296, 0.07, 1.05, 200, 63.5),
-        ("BN34-35EN-01LH", 4.93, 0.0424, 0.05, 1.76, 250, 88.9),
-        ("BN34-45EN-01LH", 7.56, 0.0653, 0.07, 2.50, 300, 114.3),
-    ])
+    @pytest.mark.parametrize(
+        "mid, peak, kt, r, mass, cost, length",
+        [
+            ("BN34-25EN-01LH", 2.31, 0.0296, 0.07, 1.05, 200, 63.5),
+            ("BN34-35EN-01LH", 4.93, 0.0424, 0.05, 1.76, 250, 88.9),
+            ("BN34-45EN-01LH", 7.56, 0.0653, 0.07, 2.50, 300, 114.3),
+        ],
+    )
     def test_motors(self, mid, peak, kt, r, mass, cost, length):
         m = load_catalog(THESIS).motor(mid)
         assert (m.peak_torque_nm, m.torque_constant_nm_per_a, m.resistance_ohm) == (peak, kt, r)
@@ -159,8 +162,14 @@ class TestCatalogObject:
 
     def test_built_in_memory(self):
         s = Spring(id="s", rate_nm_per_rad=1, mass_kg=0, cost_usd=0)
-        m = Motor(id="m", peak_torque_nm=1, torque_constant_nm_per_a=0.1, resistance_ohm=1,
-                  mass_kg=1, cost_usd=1)
+        m = Motor(
+            id="m",
+            peak_torque_nm=1,
+            torque_constant_nm_per_a=0.1,
+            resistance_ohm=1,
+            mass_kg=1,
+            cost_usd=1,
+        )
         cat = Catalog([s, m])
         assert cat.spring("s") is s and cat.motor("m") is m and list(cat) == [s, m]
         assert "s" in cat and cat.counts() == {"spring": 1, "brake": 0, "motor": 1}
@@ -171,9 +180,12 @@ class TestCatalogObject:
 # ------------------------------------------------------------------- YAML validation
 class TestYamlValidation:
     def test_exact_message(self, tmp_path):
-        path = write(tmp_path, "x.yaml", MOTOR.replace("resistance_ohm: 0.1",
-                                                       "resistance_ohm: -0.1"))
-        assert load_error(path) == f"{path}: motors[0] 'M1': resistance_ohm must be > 0.0, got -0.1"
+        path = write(
+            tmp_path, "x.yaml", MOTOR.replace("resistance_ohm: 0.1", "resistance_ohm: -0.1")
+        )
+        assert (
+            load_error(path) == f"{path}: motors[0] 'M1': resistance_ohm must be > 0.0, got -0.1"
+        )
 
     def test_unknown_key(self, tmp_path):
         path = write(tmp_path, "x.yaml", MOTOR.replace("resistance_ohm", "resistence_ohm"))
@@ -182,42 +194,64 @@ class TestYamlValidation:
         assert "did you mean 'resistance_ohm'?" in msg
 
     def test_unknown_key_in_curve(self, tmp_path):
-        path = write(tmp_path, "x.yaml", BRAKE.replace("torque_nm: [0, 2, 3]",
-                                                       "torque_nm: [0, 2, 3], slope: 1"))
+        path = write(
+            tmp_path,
+            "x.yaml",
+            BRAKE.replace("torque_nm: [0, 2, 3]", "torque_nm: [0, 2, 3], slope: 1"),
+        )
         assert "brakes[0] 'B1': unknown key 'curve.slope'" in load_error(path)
 
     def test_missing_key(self, tmp_path):
         path = write(tmp_path, "x.yaml", MOTOR.replace("    torque_constant_nm_per_a: 0.03\n", ""))
-        assert "motors[0] 'M1': missing required key 'torque_constant_nm_per_a'" in load_error(path)
+        assert "motors[0] 'M1': missing required key 'torque_constant_nm_per_a'" in load_error(
+            path
+        )
 
     def test_missing_id(self, tmp_path):
         path = write(tmp_path, "x.yaml", MOTOR.replace("  - id: M1\n    peak", "  - peak"))
         assert load_error(path) == f"{path}: motors[0]: missing required key 'id'"
 
-    @pytest.mark.parametrize("key, value, fragment", [
-        ("resistance_ohm", "0", "resistance_ohm must be > 0.0, got 0"),
-        ("resistance_ohm", ".nan", "resistance_ohm must be a finite number, got nan"),
-        ("peak_torque_nm", ".inf", "peak_torque_nm must be a finite number"),
-        ("peak_torque_nm", "abc", "peak_torque_nm must be a number or a quantity string such as "
-                                  "'1.5 N*m', got 'abc'"),
-        ("peak_torque_nm", "[1, 2]", "peak_torque_nm must be a number, got [1, 2]"),
-        ("peak_torque_nm", "true", "peak_torque_nm must be a number, got True"),
-        ("peak_torque_nm", "'2 m'", "peak_torque_nm: quantity '2 m' has units m"),
-        ("mass_kg", "-1", "mass_kg must be >= 0.0, got -1"),
-        ("cost_usd", "{a: 1}", "cost_usd must be a number"),
-        ("id", "[a, b]", "id must be a string"),
-        ("vendor", "[a]", "vendor must be a string"),
-    ])
+    @pytest.mark.parametrize(
+        "key, value, fragment",
+        [
+            ("resistance_ohm", "0", "resistance_ohm must be > 0.0, got 0"),
+            ("resistance_ohm", ".nan", "resistance_ohm must be a finite number, got nan"),
+            ("peak_torque_nm", ".inf", "peak_torque_nm must be a finite number"),
+            (
+                "peak_torque_nm",
+                "abc",
+                "peak_torque_nm must be a number or a quantity string such as "
+                "'1.5 N*m', got 'abc'",
+            ),
+            ("peak_torque_nm", "[1, 2]", "peak_torque_nm must be a number, got [1, 2]"),
+            ("peak_torque_nm", "true", "peak_torque_nm must be a number, got True"),
+            ("peak_torque_nm", "'2 m'", "peak_torque_nm: quantity '2 m' has units m"),
+            ("mass_kg", "-1", "mass_kg must be >= 0.0, got -1"),
+            ("cost_usd", "{a: 1}", "cost_usd must be a number"),
+            ("id", "[a, b]", "id must be a string"),
+            ("vendor", "[a]", "vendor must be a string"),
+        ],
+    )
     def test_bad_values(self, tmp_path, key, value, fragment):
-        fields = {"id": "M1", "peak_torque_nm": "2.0", "torque_constant_nm_per_a": "0.03",
-                  "resistance_ohm": "0.1", "mass_kg": "1.0", "cost_usd": "100", key: value}
+        fields = {
+            "id": "M1",
+            "peak_torque_nm": "2.0",
+            "torque_constant_nm_per_a": "0.03",
+            "resistance_ohm": "0.1",
+            "mass_kg": "1.0",
+            "cost_usd": "100",
+            key: value,
+        }
         body = "\n".join(f"    {k}: {v}" for k, v in fields.items())
         path = write(tmp_path, "x.yaml", "motors:\n  -\n" + body + "\n")
         msg = load_error(path)
         assert "motors[0]" in msg and fragment in msg, msg
 
     def test_quantity_strings_and_whole_number_ids(self, tmp_path):
-        path = write(tmp_path, "x.yaml", """\
+        path = write(
+            tmp_path,
+            "x.yaml",
+            """\
             motors:
               - id: 651607
                 peak_torque_nm: "1190 mN*m"
@@ -225,39 +259,58 @@ class TestYamlValidation:
                 resistance_ohm: 1e-1
                 mass_kg: "110 g"
                 cost_usd: 1
-        """)
+        """,
+        )
         m = load_catalog(path).motor("651607")
         assert m.peak_torque_nm == pytest.approx(1.19) and m.mass_kg == pytest.approx(0.11)
         assert m.resistance_ohm == 0.1  # YAML 1.1 reads 1e-1 as a string
 
-    @pytest.mark.parametrize("curve, fragment", [
-        ("{current_a: [0, 0.5, 0.5], torque_nm: [0, 2, 3]}",
-         "curve: current_a must be strictly increasing, but current_a[2] = 0.5 follows 0.5"),
-        ("{current_a: [0, 0.6, 0.5], torque_nm: [0, 2, 3]}",
-         "current_a must be strictly increasing"),
-        ("{current_a: [0, 0.5, 1.0], torque_nm: [0, 3, 2]}",
-         "curve: torque_nm must be strictly increasing, but torque_nm[2] = 2.0 follows 3.0"),
-        ("{current_a: [0, 0.5, 1.0], torque_nm: [0, 2, 2]}", "torque_nm must be strictly"),
-        ("{current_a: [0.1, 0.5, 1.0], torque_nm: [0, 2, 3]}",
-         "curve: current_a must start at exactly 0 A, got 0.1"),
-        ("{current_a: [0, 0.5, 1.0], torque_nm: [-0.1, 2, 3]}", "torque_nm must be >= 0"),
-        ("{current_a: [0, 0.5, 1.0], torque_nm: [0, 2]}",
-         "current_a and torque_nm must have the same length, got 3 and 2"),
-        ("{current_a: [0], torque_nm: [0]}", "curve.current_a must have at least 2 items"),
-        ("{current_a: [0, x], torque_nm: [0, 1]}", "curve.current_a[1] must be a number"),
-        ("{current_a: [0, .nan], torque_nm: [0, 1]}", "curve.current_a[1] must be a finite"),
-        ("[0, 1]", "curve must be a mapping"),
-    ])
+    @pytest.mark.parametrize(
+        "curve, fragment",
+        [
+            (
+                "{current_a: [0, 0.5, 0.5], torque_nm: [0, 2, 3]}",
+                "curve: current_a must be strictly increasing, but current_a[2] = 0.5 follows 0.5",
+            ),
+            (
+                "{current_a: [0, 0.6, 0.5], torque_nm: [0, 2, 3]}",
+                "current_a must be strictly increasing",
+            ),
+            (
+                "{current_a: [0, 0.5, 1.0], torque_nm: [0, 3, 2]}",
+                "curve: torque_nm must be strictly increasing, but torque_nm[2] = 2.0 follows 3.0",
+            ),
+            ("{current_a: [0, 0.5, 1.0], torque_nm: [0, 2, 2]}", "torque_nm must be strictly"),
+            (
+                "{current_a: [0.1, 0.5, 1.0], torque_nm: [0, 2, 3]}",
+                "curve: current_a must start at exactly 0 A, got 0.1",
+            ),
+            ("{current_a: [0, 0.5, 1.0], torque_nm: [-0.1, 2, 3]}", "torque_nm must be >= 0"),
+            (
+                "{current_a: [0, 0.5, 1.0], torque_nm: [0, 2]}",
+                "current_a and torque_nm must have the same length, got 3 and 2",
+            ),
+            ("{current_a: [0], torque_nm: [0]}", "curve.current_a must have at least 2 items"),
+            ("{current_a: [0, x], torque_nm: [0, 1]}", "curve.current_a[1] must be a number"),
+            ("{current_a: [0, .nan], torque_nm: [0, 1]}", "curve.current_a[1] must be a finite"),
+            ("[0, 1]", "curve must be a mapping"),
+        ],
+    )
     def test_bad_curves(self, tmp_path, curve, fragment):
-        path = write(tmp_path, "b.yaml", BRAKE.replace(
-            "{current_a: [0, 0.5, 1.0], torque_nm: [0, 2, 3]}", curve))
+        path = write(
+            tmp_path,
+            "b.yaml",
+            BRAKE.replace("{current_a: [0, 0.5, 1.0], torque_nm: [0, 2, 3]}", curve),
+        )
         msg = load_error(path)
         assert "brakes[0] 'B1'" in msg and fragment in msg, msg
 
     def test_max_current_beyond_curve(self, tmp_path):
         path = write(tmp_path, "b.yaml", BRAKE.replace("max_current_a: 1.0", "max_current_a: 1.2"))
         msg = load_error(path)
-        assert "brakes[0] 'B1': max_current_a = 1.2 A is beyond the curve, which ends at 1.0 A" in msg
+        assert (
+            "brakes[0] 'B1': max_current_a = 1.2 A is beyond the curve, which ends at 1.0 A" in msg
+        )
 
     def test_poly5_without_coefficients(self, tmp_path):
         path = write(tmp_path, "b.yaml", BRAKE + "    model: poly5\n")
@@ -265,8 +318,11 @@ class TestYamlValidation:
         assert "brakes[0] 'B1': model poly5 needs torque_from_current" in msg
 
     def test_poly5_with_one_list_only(self, tmp_path):
-        path = write(tmp_path, "b.yaml", BRAKE + "    model: poly5\n"
-                     "    torque_from_current: [0, 0, 0, 0, 3, 0]\n")
+        path = write(
+            tmp_path,
+            "b.yaml",
+            BRAKE + "    model: poly5\n    torque_from_current: [0, 0, 0, 0, 3, 0]\n",
+        )
         assert "model poly5 needs current_from_torque" in load_error(path)
 
     def test_coefficients_without_poly5(self, tmp_path):
@@ -275,21 +331,33 @@ class TestYamlValidation:
         assert "brakes[0] 'B1': torque_from_current is only used with model: poly5" in msg
 
     def test_poly5_wrong_length(self, tmp_path):
-        path = write(tmp_path, "b.yaml", BRAKE + "    model: poly5\n"
-                     "    torque_from_current: [0, 0, 0, 3, 0]\n"
-                     "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n")
+        path = write(
+            tmp_path,
+            "b.yaml",
+            BRAKE + "    model: poly5\n"
+            "    torque_from_current: [0, 0, 0, 3, 0]\n"
+            "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n",
+        )
         assert "torque_from_current must have 6 coefficients" in load_error(path)
 
     def test_poly5_not_monotone(self, tmp_path):
-        path = write(tmp_path, "b.yaml", BRAKE + "    model: poly5\n"
-                     "    torque_from_current: [0, 0, 0, -6, 6, 0]\n"
-                     "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n")
+        path = write(
+            tmp_path,
+            "b.yaml",
+            BRAKE + "    model: poly5\n"
+            "    torque_from_current: [0, 0, 0, -6, 6, 0]\n"
+            "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n",
+        )
         assert "torque_from_current must not decrease on [0, 1] A" in load_error(path)
 
     def test_poly5_with_drag(self, tmp_path):
-        path = write(tmp_path, "b.yaml", BRAKE.replace("torque_nm: [0, 2, 3]", "torque_nm: [0.1, 2, 3]")
-                     + "    model: poly5\n    torque_from_current: [0, 0, 0, 0, 3, 0]\n"
-                     "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n")
+        path = write(
+            tmp_path,
+            "b.yaml",
+            BRAKE.replace("torque_nm: [0, 2, 3]", "torque_nm: [0.1, 2, 3]")
+            + "    model: poly5\n    torque_from_current: [0, 0, 0, 0, 3, 0]\n"
+            "    current_from_torque: [0, 0, 0, 0, 0.33, 0]\n",
+        )
         assert "assume no off-state torque" in load_error(path)
 
     def test_unknown_model(self, tmp_path):
@@ -325,8 +393,9 @@ class TestYamlValidation:
         msg = load_error(path)
         assert "unknown top-level key 'motor'" in msg and "did you mean 'motors'?" in msg
 
-    @pytest.mark.parametrize("text", ["", "# only a comment\n", "motors: []\n",
-                                      "motors:\nbrakes: []\n"])
+    @pytest.mark.parametrize(
+        "text", ["", "# only a comment\n", "motors: []\n", "motors:\nbrakes: []\n"]
+    )
     def test_empty_catalogue(self, tmp_path, text):
         msg = load_error(write(tmp_path, "x.yaml", text))
         assert "the catalogue is empty" in msg or "the catalogue has no entries" in msg
@@ -348,7 +417,9 @@ class TestYamlValidation:
         path = write(tmp_path, "x.yaml", "motors:\n  - id: [M1\n")
         with pytest.raises(CatalogError) as info:
             load_catalog(path)
-        assert str(info.value).startswith(f"{path}: line") and "YAML syntax error" in str(info.value)
+        assert str(info.value).startswith(f"{path}: line") and "YAML syntax error" in str(
+            info.value
+        )
 
 
 # ------------------------------------------------------------------------- CSV files
@@ -381,9 +452,11 @@ class TestCsv:
         assert cat.location_of("B2") == f"{tmp_path / 'brakes.csv'}: line 5 'B2'"
 
     def test_poly5_csv(self, tmp_path):
-        text = ("id,coil_resistance_ohm,max_current_a,curve_current_a,curve_torque_nm,mass_kg,"
-                "cost_usd,model,torque_from_current,current_from_torque\n"
-                "P,21,1,0 1,0 3,1,1,poly5,0 0 0 0 3 0,0 0 0 0 0.3333 0\n")
+        text = (
+            "id,coil_resistance_ohm,max_current_a,curve_current_a,curve_torque_nm,mass_kg,"
+            "cost_usd,model,torque_from_current,current_from_torque\n"
+            "P,21,1,0 1,0 3,1,1,poly5,0 0 0 0 3 0,0 0 0 0 0.3333 0\n"
+        )
         b = load_catalog(write(tmp_path, "brake.csv", text)).brake("P")
         assert b.model == "poly5" and b.torque_from_current == (0, 0, 0, 0, 3, 0)
 
@@ -422,11 +495,15 @@ class TestCsv:
 
     def test_bad_number_names_the_line(self, tmp_path):
         path = write(tmp_path, "motors.csv", MOTOR_CSV.replace("M2,4.0", "M2,four"))
-        assert load_error(path) == (f"{path}: line 3 'M2': peak_torque_nm must be a number or a "
-                                    "quantity string such as '1.5 N*m', got 'four'")
+        assert load_error(path) == (
+            f"{path}: line 3 'M2': peak_torque_nm must be a number or a "
+            "quantity string such as '1.5 N*m', got 'four'"
+        )
 
     def test_bad_value_names_the_line(self, tmp_path):
-        path = write(tmp_path, "motors.csv", MOTOR_CSV.replace("M2,4.0,0.05,0.2", "M2,4.0,0.05,-1"))
+        path = write(
+            tmp_path, "motors.csv", MOTOR_CSV.replace("M2,4.0,0.05,0.2", "M2,4.0,0.05,-1")
+        )
         assert load_error(path) == f"{path}: line 3 'M2': resistance_ohm must be > 0.0, got -1.0"
 
     def test_missing_cell_is_missing_key(self, tmp_path):
@@ -448,8 +525,11 @@ class TestCsv:
         assert "line 2 'B': missing curve_torque_nm" in msg
 
     def test_too_many_cells(self, tmp_path):
-        path = write(tmp_path, "motors.csv", MOTOR_CSV.replace("M1,2.0,0.03,0.1,1.0,100,",
-                                                               "M1,2.0,0.03,0.1,1.0,100,,x"))
+        path = write(
+            tmp_path,
+            "motors.csv",
+            MOTOR_CSV.replace("M1,2.0,0.03,0.1,1.0,100,", "M1,2.0,0.03,0.1,1.0,100,,x"),
+        )
         assert "line 2 'M1': the line has 8 cells but the header has 7 columns" in load_error(path)
 
     def test_duplicate_id_in_csv(self, tmp_path):
@@ -459,7 +539,8 @@ class TestCsv:
 
     def test_header_only_and_empty(self, tmp_path):
         assert "has a header but no rows" in load_error(
-            write(tmp_path, "motors.csv", MOTOR_CSV.splitlines()[0] + "\n"))
+            write(tmp_path, "motors.csv", MOTOR_CSV.splitlines()[0] + "\n")
+        )
         assert "the CSV file is empty" in load_error(write(tmp_path, "springs.csv", "\n# x\n"))
 
     def test_not_utf8(self, tmp_path):
@@ -471,8 +552,10 @@ class TestCsv:
 # ------------------------------------------------------------------------- files
 class TestFiles:
     def test_missing_file(self, tmp_path):
-        assert load_error(tmp_path / "nope.yaml") == f"{tmp_path / 'nope.yaml'}: catalogue file " \
-                                                     "not found (check the path)"
+        assert (
+            load_error(tmp_path / "nope.yaml") == f"{tmp_path / 'nope.yaml'}: catalogue file "
+            "not found (check the path)"
+        )
 
     def test_not_yaml_or_csv(self, tmp_path):
         msg = load_error(write(tmp_path, "motors.xlsx", "x"))

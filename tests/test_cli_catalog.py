@@ -26,10 +26,17 @@ def test_check_thesis(main, capsys):
     assert err == ""
     assert f"{THESIS}: 5 entries (1 spring, 1 brake, 3 motors)" in out
     assert "OK: 5 entries in 1 file" in out
-    for text in ("springs (1):", "brakes (1):", "motors (3):", "spring-0.102",
-                 "k 5.844 N*m/rad (0.102 N*m/deg)", "LORD-RD-2069-01",
-                 "T_b 5.75 N*m at 1.5 A, drag 0 N*m, R 21 ohm", "BN34-35EN-01LH",
-                 "peak 4.93 N*m, Kt 0.0424 N*m/A (116 A peak), R 0.05 ohm, 24 V, 1.76 kg"):
+    for text in (
+        "springs (1):",
+        "brakes (1):",
+        "motors (3):",
+        "spring-0.102",
+        "k 5.844 N*m/rad (0.102 N*m/deg)",
+        "LORD-RD-2069-01",
+        "T_b 5.75 N*m at 1.5 A, drag 0 N*m, R 21 ohm",
+        "BN34-35EN-01LH",
+        "peak 4.93 N*m, Kt 0.0424 N*m/A (116 A peak), R 0.05 ohm, 24 V, 1.76 kg",
+    ):
         assert text in out, text
     entry_lines = [ln for ln in out.splitlines() if ln.startswith("  ")]
     assert len(entry_lines) == 5
@@ -51,8 +58,10 @@ def test_check_csv_with_kind_flag(main, capsys, tmp_path):
 
 def test_broken_file_exits_2_with_one_line(main, capsys, tmp_path):
     path = tmp_path / "x.yaml"
-    path.write_text("motors:\n  - id: BN23\n    peak_torque_nm: 2\n    torque_constant_nm_per_a: "
-                    "0.03\n    resistance_ohm: -0.1\n    mass_kg: 1\n    cost_usd: 1\n")
+    path.write_text(
+        "motors:\n  - id: BN23\n    peak_torque_nm: 2\n    torque_constant_nm_per_a: "
+        "0.03\n    resistance_ohm: -0.1\n    mass_kg: 1\n    cost_usd: 1\n"
+    )
     assert main(["catalog", "check", str(path)]) == 2
     out, err = capsys.readouterr()
     assert out == ""
@@ -61,8 +70,9 @@ def test_broken_file_exits_2_with_one_line(main, capsys, tmp_path):
 
 def test_duplicate_across_files_exits_2(main, capsys, tmp_path):
     path = tmp_path / "more.yaml"
-    path.write_text("springs:\n  - id: spring-0.102\n    rate_nm_per_rad: 1\n    mass_kg: 0\n"
-                    "    cost_usd: 0\n")
+    path.write_text(
+        "springs:\n  - id: spring-0.102\n    rate_nm_per_rad: 1\n    mass_kg: 0\n    cost_usd: 0\n"
+    )
     assert main(["catalog", "check", str(THESIS), str(path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"error: {path}: springs[0] 'spring-0.102': duplicate id")

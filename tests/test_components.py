@@ -16,29 +16,57 @@ from sbwopt.components import COMPONENT_TYPES, BrakeCurve, Component, Motor, MRB
 CATALOG_DIR = Path(__file__).resolve().parents[1] / "catalogs"
 CATALOG_FILES = sorted(p for p in CATALOG_DIR.rglob("*") if p.suffix in (".yaml", ".yml", ".csv"))
 
-LORD_I = (0, .15, .25, .35, .425, .525, .6, .7, .765, .825, .9, 1.0, 1.1, 1.25, 1.5)
+LORD_I = (0, 0.15, 0.25, 0.35, 0.425, 0.525, 0.6, 0.7, 0.765, 0.825, 0.9, 1.0, 1.1, 1.25, 1.5)
 LORD_T = (0, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.25, 4.5, 4.75, 5, 5.25, 5.5, 5.75)
-THESIS_TI = (2.448691827946316, -7.673518113260449, 6.831989083235791, -2.930129597523841,
-             6.348120190865570, 0.021925857088982)
-THESIS_IT = (0.001138528673633, -0.011830891320699, 0.041585960607080, -0.051052913858399,
-             0.181348935395669, -0.001501646614832)
+THESIS_TI = (
+    2.448691827946316,
+    -7.673518113260449,
+    6.831989083235791,
+    -2.930129597523841,
+    6.348120190865570,
+    0.021925857088982,
+)
+THESIS_IT = (
+    0.001138528673633,
+    -0.011830891320699,
+    0.041585960607080,
+    -0.051052913858399,
+    0.181348935395669,
+    -0.001501646614832,
+)
 
 
 def lord(**overrides) -> MRBrake:
-    data = dict(id="lord", coil_resistance_ohm=21, max_current_a=1.5, mass_kg=1.12, cost_usd=50,
-                curve=dict(current_a=LORD_I, torque_nm=LORD_T))
+    data = dict(
+        id="lord",
+        coil_resistance_ohm=21,
+        max_current_a=1.5,
+        mass_kg=1.12,
+        cost_usd=50,
+        curve=dict(current_a=LORD_I, torque_nm=LORD_T),
+    )
     data.update(overrides)
     return MRBrake(**data)
 
 
 def lord_poly5() -> MRBrake:
-    return lord(id="lord-poly5", model="poly5", torque_from_current=THESIS_TI,
-                current_from_torque=THESIS_IT)
+    return lord(
+        id="lord-poly5",
+        model="poly5",
+        torque_from_current=THESIS_TI,
+        current_from_torque=THESIS_IT,
+    )
 
 
 def drag_brake() -> MRBrake:
-    return MRBrake(id="drag", coil_resistance_ohm=10, max_current_a=0.8, mass_kg=1, cost_usd=1,
-                   curve=dict(current_a=[0, 0.5, 1.0], torque_nm=[0.1, 2.0, 4.0]))
+    return MRBrake(
+        id="drag",
+        coil_resistance_ohm=10,
+        max_current_a=0.8,
+        mass_kg=1,
+        cost_usd=1,
+        curve=dict(current_a=[0, 0.5, 1.0], torque_nm=[0.1, 2.0, 4.0]),
+    )
 
 
 def _catalogue_components() -> list[tuple[str, Component]]:
@@ -57,9 +85,20 @@ MODEL_COMPONENTS: list[tuple[str, Component]] = [
     ("model:lord-poly5", lord_poly5()),
     ("model:drag-brake", drag_brake()),
     ("model:brake-truncated", lord(id="trunc", max_current_a=0.8)),
-    ("model:motor-full", Motor(id="m", peak_torque_nm=3, continuous_torque_nm=1,
-                               torque_constant_nm_per_a=0.05, resistance_ohm=0.3, voltage_v=48,
-                               back_emf_v_s_per_rad=0.051, mass_kg=1, cost_usd=10)),
+    (
+        "model:motor-full",
+        Motor(
+            id="m",
+            peak_torque_nm=3,
+            continuous_torque_nm=1,
+            torque_constant_nm_per_a=0.05,
+            resistance_ohm=0.3,
+            voltage_v=48,
+            back_emf_v_s_per_rad=0.051,
+            mass_kg=1,
+            cost_usd=10,
+        ),
+    ),
     ("model:spring", Spring(id="s", rate_nm_per_rad=2.5, mass_kg=0.1, cost_usd=1)),
 ]
 COMPONENTS = CATALOGUE_COMPONENTS + MODEL_COMPONENTS
@@ -71,8 +110,11 @@ def test_every_catalogue_file_is_covered():
     assert kinds == set(COMPONENT_TYPES.values())
 
 
-@pytest.mark.parametrize("component", [c for _, c in CATALOGUE_COMPONENTS],
-                         ids=[name for name, _ in CATALOGUE_COMPONENTS])
+@pytest.mark.parametrize(
+    "component",
+    [c for _, c in CATALOGUE_COMPONENTS],
+    ids=[name for name, _ in CATALOGUE_COMPONENTS],
+)
 def test_catalogue_entries_name_vendor_and_source(component):
     assert component.vendor and component.source
 
@@ -128,19 +170,30 @@ class TestConformance:
                 np.testing.assert_allclose(back, m, rtol=0, atol=1e-12)
                 i = np.linspace(0.0, component.max_current_a, 501)
                 np.testing.assert_allclose(
-                    component.current_for_torque_a(component.torque_at_current_nm(i)), i,
-                    rtol=0, atol=1e-12)
+                    component.current_for_torque_a(component.torque_at_current_nm(i)),
+                    i,
+                    rtol=0,
+                    atol=1e-12,
+                )
             else:
                 # the thesis's two fits are not exact inverses: max error about 0.05 N*m
                 assert np.max(np.abs(back - m)) < 0.06
         elif isinstance(component, Motor):
             tau = np.linspace(-component.peak_torque_nm, component.peak_torque_nm, 101)
-            np.testing.assert_allclose(component.current_a(tau) * component.torque_constant_nm_per_a,
-                                       tau, rtol=1e-14, atol=1e-15)
+            np.testing.assert_allclose(
+                component.current_a(tau) * component.torque_constant_nm_per_a,
+                tau,
+                rtol=1e-14,
+                atol=1e-15,
+            )
         else:
             theta = np.linspace(-1.0, 1.0, 101)
-            np.testing.assert_allclose(component.torque_nm(theta) / component.rate_nm_per_rad,
-                                       theta, rtol=1e-14, atol=1e-15)
+            np.testing.assert_allclose(
+                component.torque_nm(theta) / component.rate_nm_per_rad,
+                theta,
+                rtol=1e-14,
+                atol=1e-15,
+            )
 
     def test_output_ranges(self, component):
         if isinstance(component, MRBrake):
@@ -149,7 +202,9 @@ class TestConformance:
             assert np.all(i >= 0.0) and np.all(i <= component.max_current_a)
             np.testing.assert_array_equal(i, component.current_for_torque_a(-tau))
             assert np.all(i[np.abs(tau) <= component.drag_torque_nm] == 0.0)
-            t = component.torque_at_current_nm(np.linspace(-2.0, 2.0, 401) * component.max_current_a)
+            t = component.torque_at_current_nm(
+                np.linspace(-2.0, 2.0, 401) * component.max_current_a
+            )
             assert np.all(t >= 0.0) and np.all(t <= component.max_torque_nm)
         elif isinstance(component, Motor):
             tau = np.linspace(-2.0, 2.0, 41)
@@ -161,11 +216,13 @@ class TestConformance:
     def test_electrical_power_is_r_i_squared(self, component):
         i = np.linspace(-3.0, 3.0, 61)
         if isinstance(component, MRBrake):
-            np.testing.assert_allclose(component.coil_power_w(i),
-                                       component.coil_resistance_ohm * i**2, rtol=1e-15)
+            np.testing.assert_allclose(
+                component.coil_power_w(i), component.coil_resistance_ohm * i**2, rtol=1e-15
+            )
         elif isinstance(component, Motor):
-            np.testing.assert_allclose(component.copper_power_w(i),
-                                       component.resistance_ohm * i**2, rtol=1e-15)
+            np.testing.assert_allclose(
+                component.copper_power_w(i), component.resistance_ohm * i**2, rtol=1e-15
+            )
         else:  # a spring is passive and has no electrical power
             assert not hasattr(component, "coil_power_w")
             assert not hasattr(component, "copper_power_w")
@@ -175,12 +232,16 @@ class TestConformance:
         """Each map applied to an array gives, element by element, its value at each scalar."""
         rng = np.random.default_rng(len(shape))
         if isinstance(component, MRBrake):
-            maps = [(component.current_for_torque_a, component.max_torque_nm),
-                    (component.torque_at_current_nm, component.max_current_a),
-                    (component.coil_power_w, component.max_current_a)]
+            maps = [
+                (component.current_for_torque_a, component.max_torque_nm),
+                (component.torque_at_current_nm, component.max_current_a),
+                (component.coil_power_w, component.max_current_a),
+            ]
         elif isinstance(component, Motor):
-            maps = [(component.current_a, component.peak_torque_nm),
-                    (component.copper_power_w, 2.0)]
+            maps = [
+                (component.current_a, component.peak_torque_nm),
+                (component.copper_power_w, 2.0),
+            ]
         else:
             maps = [(component.torque_nm, 1.0)]
         for f, top in maps:
@@ -196,13 +257,17 @@ class TestConformance:
         if isinstance(component, MRBrake):
             drag, tb = component.drag_torque_nm, component.max_torque_nm
             assert 0.0 <= drag < tb <= component.curve.torque_nm[-1]
-            assert tb == pytest.approx(float(component.torque_at_current_nm(component.max_current_a)))
-            assert float(component.torque_at_current_nm(0.0)) == (drag if component.model == "pwl"
-                                                                  else 0.0)
+            assert tb == pytest.approx(
+                float(component.torque_at_current_nm(component.max_current_a))
+            )
+            assert float(component.torque_at_current_nm(0.0)) == (
+                drag if component.model == "pwl" else 0.0
+            )
             assert float(component.current_for_torque_a(tb)) <= component.max_current_a
         elif isinstance(component, Motor):
             assert component.peak_current_a == pytest.approx(
-                component.peak_torque_nm / component.torque_constant_nm_per_a)
+                component.peak_torque_nm / component.torque_constant_nm_per_a
+            )
             if component.continuous_torque_nm is not None:
                 assert component.continuous_torque_nm <= component.peak_torque_nm
             if component.voltage_v is None and component.back_emf_v_s_per_rad is None:
@@ -225,8 +290,15 @@ class TestLordPwl:
         got = b.current_for_torque_a([0.0, 0.5, 2.2, 4.6, -2.2, 5.75, 9.0])
         # 0.5 N*m: between (0 A, 0) and (0.15 A, 1); 2.2: between (0.35, 2) and (0.425, 2.5)
         # 4.6: between (0.825, 4.5) and (0.9, 4.75); beyond T_b: clipped to 1.5 A
-        want = [0.0, 0.075, 0.35 + 0.2 / 0.5 * 0.075, 0.825 + 0.1 / 0.25 * 0.075,
-                0.35 + 0.2 / 0.5 * 0.075, 1.5, 1.5]
+        want = [
+            0.0,
+            0.075,
+            0.35 + 0.2 / 0.5 * 0.075,
+            0.825 + 0.1 / 0.25 * 0.075,
+            0.35 + 0.2 / 0.5 * 0.075,
+            1.5,
+            1.5,
+        ]
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
 
     def test_torque_at_current(self):
@@ -265,8 +337,7 @@ class TestLordPoly5:
         # physics notes s6: the tables' peak brake torques are Ti of their peak currents,
         # Ti(0.881 A) = 4.69 N*m (table current 0.89 A) and Ti(0.425 A) = 2.50 N*m (0.42 A)
         b = lord_poly5()
-        np.testing.assert_allclose(b.torque_at_current_nm([0.881, 0.425]), [4.69, 2.50],
-                                   atol=2e-3)
+        np.testing.assert_allclose(b.torque_at_current_nm([0.881, 0.425]), [4.69, 2.50], atol=2e-3)
 
     def test_small_torque_and_saturation(self):
         b = lord_poly5()
@@ -277,7 +348,8 @@ class TestLordPoly5:
         assert i_max == pytest.approx(1.48272143, abs=1e-8)
         assert float(b.current_for_torque_a(20.0)) == pytest.approx(i_max, rel=1e-13)
         assert float(b.torque_at_current_nm(i_max)) == pytest.approx(
-            _poly_by_hand(THESIS_TI, i_max), rel=1e-13)
+            _poly_by_hand(THESIS_TI, i_max), rel=1e-13
+        )
         # above the fit's 5.75 the torque is clipped to T_b
         assert float(b.torque_at_current_nm(1.5)) == 5.75
 
@@ -299,31 +371,51 @@ class TestDragBrake:
     def test_off_state_torque_is_drag(self):
         b = drag_brake()
         assert b.drag_torque_nm == 0.1
-        np.testing.assert_allclose(b.torque_at_current_nm([0.0, 0.25, 0.8, 1.0]),
-                                   [0.1, 1.05, 3.2, 3.2])
+        np.testing.assert_allclose(
+            b.torque_at_current_nm([0.0, 0.25, 0.8, 1.0]), [0.1, 1.05, 3.2, 3.2]
+        )
         assert b.max_torque_nm == pytest.approx(2.0 + 0.3 / 0.5 * 2.0)
 
 
 class TestMotor:
     def test_current_and_copper_power(self):
-        m = Motor(id="BN34-35", peak_torque_nm=4.93, torque_constant_nm_per_a=0.0424,
-                  resistance_ohm=0.05, mass_kg=1.76, cost_usd=250)
+        m = Motor(
+            id="BN34-35",
+            peak_torque_nm=4.93,
+            torque_constant_nm_per_a=0.0424,
+            resistance_ohm=0.05,
+            mass_kg=1.76,
+            cost_usd=250,
+        )
         np.testing.assert_allclose(m.current_a([2.12, -4.24, 0.0]), [50.0, -100.0, 0.0])
         np.testing.assert_allclose(m.copper_power_w([50.0, -100.0]), [125.0, 500.0])
         assert m.peak_current_a == pytest.approx(4.93 / 0.0424)
         assert m.back_emf_constant is None and m.no_load_speed_rad_s is None
 
     def test_back_emf_constant(self):
-        base = dict(id="m", peak_torque_nm=2, torque_constant_nm_per_a=0.03, resistance_ohm=0.1,
-                    mass_kg=1, cost_usd=1)
+        base = dict(
+            id="m",
+            peak_torque_nm=2,
+            torque_constant_nm_per_a=0.03,
+            resistance_ohm=0.1,
+            mass_kg=1,
+            cost_usd=1,
+        )
         assert Motor(**base, voltage_v=24).back_emf_constant == 0.03  # SI: Ke = Kt
         assert Motor(**base, voltage_v=24, back_emf_v_s_per_rad=0.031).back_emf_constant == 0.031
         assert Motor(**base, voltage_v=24).no_load_speed_rad_s == pytest.approx(800.0)
 
     def test_continuous_above_peak_refused(self):
         with pytest.raises(ValidationError, match="continuous_torque_nm = 3.0 N\\*m exceeds"):
-            Motor(id="m", peak_torque_nm=2, continuous_torque_nm=3, torque_constant_nm_per_a=0.03,
-                  resistance_ohm=0.1, mass_kg=1, cost_usd=1)
+            Motor(
+                id="m",
+                peak_torque_nm=2,
+                continuous_torque_nm=3,
+                torque_constant_nm_per_a=0.03,
+                resistance_ohm=0.1,
+                mass_kg=1,
+                cost_usd=1,
+            )
 
 
 class TestSpringAndQuantities:
@@ -334,23 +426,34 @@ class TestSpringAndQuantities:
         np.testing.assert_allclose(s.torque_nm(np.deg2rad([10.0, -20.0])), [1.02, -2.04])
 
     def test_quantity_strings_on_any_unit_field(self):
-        m = Motor(id=651607, peak_torque_nm="100 N*cm", torque_constant_nm_per_a="30 mN*m/A",
-                  resistance_ohm="450 mohm", mass_kg="500 g", cost_usd="12", length_mm="2.5 in")
+        m = Motor(
+            id=651607,
+            peak_torque_nm="100 N*cm",
+            torque_constant_nm_per_a="30 mN*m/A",
+            resistance_ohm="450 mohm",
+            mass_kg="500 g",
+            cost_usd="12",
+            length_mm="2.5 in",
+        )
         assert m.id == "651607"
         assert (m.peak_torque_nm, m.torque_constant_nm_per_a) == pytest.approx((1.0, 0.03))
         assert (m.resistance_ohm, m.mass_kg, m.cost_usd) == pytest.approx((0.45, 0.5, 12.0))
         assert m.length_mm == pytest.approx(63.5)
 
-    @pytest.mark.parametrize("value, fragment", [
-        ("2 m", "cannot be converted to N*m"),
-        ("lots", "must be a number or a quantity string such as '1.5 N*m/rad', got 'lots'"),
-        (True, "must be a number, got True"),
-        (float("nan"), "must be a finite number"),
-        (float("inf"), "must be a finite number"),
-        (-1.0, "must be > 0.0, got -1.0"),
-    ])
+    @pytest.mark.parametrize(
+        "value, fragment",
+        [
+            ("2 m", "cannot be converted to N*m"),
+            ("lots", "must be a number or a quantity string such as '1.5 N*m/rad', got 'lots'"),
+            (True, "must be a number, got True"),
+            (float("nan"), "must be a finite number"),
+            (float("inf"), "must be a finite number"),
+            (-1.0, "must be > 0.0, got -1.0"),
+        ],
+    )
     def test_bad_quantities(self, value, fragment):
         from sbwopt._validation import describe_validation_error
+
         with pytest.raises(ValidationError) as info:
             Spring(id="s", rate_nm_per_rad=value, mass_kg=0.5, cost_usd=1)
         msg = describe_validation_error(info.value)
@@ -378,14 +481,21 @@ def pwl_brakes(draw) -> MRBrake:
     current = np.concatenate([[0.0], np.cumsum(di)])
     torque = drag + np.concatenate([[0.0], np.cumsum(dt)])
     fraction = draw(st.floats(min_value=0.05, max_value=1.0))
-    return MRBrake(id="h", coil_resistance_ohm=5.0, max_current_a=float(current[-1] * fraction),
-                   curve=dict(current_a=current.tolist(), torque_nm=torque.tolist()),
-                   mass_kg=1.0, cost_usd=1.0)
+    return MRBrake(
+        id="h",
+        coil_resistance_ohm=5.0,
+        max_current_a=float(current[-1] * fraction),
+        curve=dict(current_a=current.tolist(), torque_nm=torque.tolist()),
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
 
 
 @settings(max_examples=150, deadline=None)
-@given(brake=pwl_brakes(), u=st.lists(st.floats(min_value=0.0, max_value=1.0), min_size=1,
-                                      max_size=30))
+@given(
+    brake=pwl_brakes(),
+    u=st.lists(st.floats(min_value=0.0, max_value=1.0), min_size=1, max_size=30),
+)
 def test_pwl_maps_are_monotone_inverses(brake, u):
     u = np.sort(np.asarray(u))
     drag, tb = brake.drag_torque_nm, brake.max_torque_nm
@@ -397,5 +507,9 @@ def test_pwl_maps_are_monotone_inverses(brake, u):
     currents = u * brake.max_current_a
     t = brake.torque_at_current_nm(currents)
     assert np.all(np.diff(t) >= 0.0) and np.all((t >= drag) & (t <= tb))
-    np.testing.assert_allclose(brake.current_for_torque_a(t), currents, rtol=0,
-                               atol=1e-12 * max(1.0, brake.max_current_a) * 100)
+    np.testing.assert_allclose(
+        brake.current_for_torque_a(t),
+        currents,
+        rtol=0,
+        atol=1e-12 * max(1.0, brake.max_current_a) * 100,
+    )

@@ -20,25 +20,50 @@ def setting():
 
     root = Path(__file__).resolve().parents[1]
     cat = load_catalogs([root / "catalogs/thesis.yaml"])
-    traces = [load_trace(root / "problems/thesis" / f) for f in
-              ("iso3888-1_48kph_run1.csv", "highway-lane-change_97kph_run2.csv")]
-    extra = [Motor(id="rms", peak_torque_nm=9.0, torque_constant_nm_per_a=0.06,
-                   resistance_ohm=0.1, continuous_torque_nm=0.5, mass_kg=1.0, cost_usd=10.0),
-             Motor(id="volt", peak_torque_nm=9.0, torque_constant_nm_per_a=0.06,
-                   resistance_ohm=0.5, voltage_v=2.0, mass_kg=1.0, cost_usd=10.0)]
+    traces = [
+        load_trace(root / "problems/thesis" / f)
+        for f in ("iso3888-1_48kph_run1.csv", "highway-lane-change_97kph_run2.csv")
+    ]
+    extra = [
+        Motor(
+            id="rms",
+            peak_torque_nm=9.0,
+            torque_constant_nm_per_a=0.06,
+            resistance_ohm=0.1,
+            continuous_torque_nm=0.5,
+            mass_kg=1.0,
+            cost_usd=10.0,
+        ),
+        Motor(
+            id="volt",
+            peak_torque_nm=9.0,
+            torque_constant_nm_per_a=0.06,
+            resistance_ohm=0.5,
+            voltage_v=2.0,
+            mass_kg=1.0,
+            cost_usd=10.0,
+        ),
+    ]
     return cat, traces, [None, *cat.motors.values(), *extra]
 
 
-@pytest.mark.parametrize("parts", [(None, None), ("spring-0.102", None),
-                                   (None, "LORD-RD-2069-01"),
-                                   ("spring-0.102", "LORD-RD-2069-01")])
+@pytest.mark.parametrize(
+    "parts",
+    [
+        (None, None),
+        ("spring-0.102", None),
+        (None, "LORD-RD-2069-01"),
+        ("spring-0.102", "LORD-RD-2069-01"),
+    ],
+)
 def test_vectorised_heuristic_equals_one_by_one(setting, parts):
     cat, traces, motors = setting
     spring = cat.spring(parts[0]) if parts[0] else None
     brake = cat.brake(parts[1]) if parts[1] else None
     weights = [1.0, 3.0]
-    got = evaluate_group(spring, brake, motors, range(len(motors)), traces, weights,
-                         AllocationSpec("heuristic"))
+    got = evaluate_group(
+        spring, brake, motors, range(len(motors)), traces, weights, AllocationSpec("heuristic")
+    )
     pairs = [(i, m) for i, m in enumerate(motors) if not (spring is brake is m is None)]
     assert [e.index for e in got] == [i for i, _ in pairs]
     for ev, (_, motor) in zip(got, pairs, strict=True):
@@ -54,8 +79,9 @@ def test_vectorised_heuristic_equals_one_by_one(setting, parts):
 def test_optimal_group_equals_one_by_one(setting):
     cat, traces, motors = setting
     spring, brake = cat.spring("spring-0.102"), cat.brake("LORD-RD-2069-01")
-    got = evaluate_group(spring, brake, motors[:4], range(4), traces, [1.0, 1.0],
-                         AllocationSpec("optimal", 1e-3))
+    got = evaluate_group(
+        spring, brake, motors[:4], range(4), traces, [1.0, 1.0], AllocationSpec("optimal", 1e-3)
+    )
     for ev, motor in zip(got, motors[:4], strict=True):
         design = Design(spring=spring, brake=brake, motor=motor)
         e = np.mean([allocate_optimal(design, tr, 1e-3).metrics.energy_j for tr in traces])

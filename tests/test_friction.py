@@ -58,7 +58,7 @@ def last_cycle(theta, force):
 
 # ------------------------------------------------------------------ Dahl known answers
 def test_loop_width_at_large_amplitude_is_twice_the_coulomb_level():
-    f_c, sigma, amp = 0.5, 50.0, np.deg2rad(40.0)   # A = 70 F_c/σ
+    f_c, sigma, amp = 0.5, 50.0, np.deg2rad(40.0)  # A = 70 F_c/σ
     theta = triangle(amp, 3, 4000)
     up, down = last_cycle(theta, dahl_torque(theta, f_c, sigma))
     assert up == pytest.approx(f_c, rel=1e-12)
@@ -68,8 +68,8 @@ def test_loop_width_at_large_amplitude_is_twice_the_coulomb_level():
 
 def test_loop_width_at_small_amplitude_matches_the_closed_form():
     f_c, sigma = 1.0, 100.0
-    amp = 1.5 * f_c / sigma                        # the loop is far from the Coulomb rectangle
-    theta = triangle(amp, 12, 300)                 # 12 cycles: the start transient is gone
+    amp = 1.5 * f_c / sigma  # the loop is far from the Coulomb rectangle
+    theta = triangle(amp, 12, 300)  # 12 cycles: the start transient is gone
     up, down = last_cycle(theta, dahl_torque(theta, f_c, sigma))
     # 2·F_c·(1 − sech 1.5) = 1.1498 N·m, well short of 2·F_c
     assert up - down == pytest.approx(2.0 * f_c * (1.0 - 1.0 / np.cosh(1.5)), rel=1e-12)
@@ -77,13 +77,14 @@ def test_loop_width_at_small_amplitude_matches_the_closed_form():
     assert dahl_loop_width_nm(f_c, sigma, amp) == pytest.approx(up - down, rel=1e-12)
 
 
-@pytest.mark.parametrize("amp_over_x0, ratio", [(1.0, 0.238406), (5.0, 0.800018),
-                                                (50.0, 0.98), (500.0, 0.998)])
+@pytest.mark.parametrize(
+    "amp_over_x0, ratio", [(1.0, 0.238406), (5.0, 0.800018), (50.0, 0.98), (500.0, 0.998)]
+)
 def test_energy_per_cycle(amp_over_x0, ratio):
     """∮F dθ by the trapezoid rule on a fine sine, against the closed form and 4·F_c·A."""
     f_c, sigma = 0.8, 40.0
     amp = amp_over_x0 * f_c / sigma
-    turning = -f_c * np.tanh(sigma * amp / f_c)    # start on the steady loop at −A
+    turning = -f_c * np.tanh(sigma * amp / f_c)  # start on the steady loop at −A
     t = np.linspace(0.0, 1.0, 400001)
     theta = -amp * np.cos(2.0 * np.pi * t)
     force = dahl_torque(theta, f_c, sigma, initial_nm=turning)
@@ -93,7 +94,7 @@ def test_energy_per_cycle(amp_over_x0, ratio):
     assert dahl_cycle_energy_j(f_c, sigma, amp) == pytest.approx(exact, rel=1e-14)
     # tends to the Coulomb rectangle 4·F_c·A: 1 − tanh(x)/x
     assert work / (4.0 * f_c * amp) == pytest.approx(ratio, abs=2e-6)
-    assert force[-1] == pytest.approx(turning, abs=1e-12)   # the loop closes
+    assert force[-1] == pytest.approx(turning, abs=1e-12)  # the loop closes
 
 
 def test_continuous_through_a_velocity_reversal():
@@ -126,21 +127,32 @@ def test_virgin_curve_is_independent_of_the_sampling():
 
 def test_holding_the_angle_never_chatters():
     f_c, sigma = 0.5, 50.0
-    theta = np.concatenate([np.linspace(0.0, 0.01, 30), np.full(500, 0.01),
-                            np.linspace(0.01, 0.0, 30)[1:], np.zeros(500)])
+    theta = np.concatenate(
+        [
+            np.linspace(0.0, 0.01, 30),
+            np.full(500, 0.01),
+            np.linspace(0.01, 0.0, 30)[1:],
+            np.zeros(500),
+        ]
+    )
     force = dahl_torque(theta, f_c, sigma)
     first_hold, second_hold = force[29:530], force[558:]
     assert np.all(first_hold == first_hold[0])
     assert np.all(second_hold == second_hold[0])
-    assert 0.0 < first_hold[0] < f_c                # pre-sliding: not yet at the Coulomb level
-    assert second_hold[0] < 0.0                     # the way back left it negative
+    assert 0.0 < first_hold[0] < f_c  # pre-sliding: not yet at the Coulomb level
+    assert second_hold[0] < 0.0  # the way back left it negative
     held = dahl_torque(np.zeros(100), f_c, sigma, initial_nm=0.3)
     assert np.all(held == 0.3)
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), f_c=st.floats(1e-3, 20.0), sigma=st.floats(1.0, 1e5),
-       scale=st.floats(1e-4, 0.5), f_0=st.floats(-1.0, 1.0))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    f_c=st.floats(1e-3, 20.0),
+    sigma=st.floats(1.0, 1e5),
+    scale=st.floats(1e-4, 0.5),
+    f_0=st.floats(-1.0, 1.0),
+)
 def test_matches_the_sample_by_sample_recursion(seed, f_c, sigma, scale, f_0):
     """Random paths (with holds and long travel), against the plain loop of the closed form."""
     rng = np.random.default_rng(seed)
@@ -151,7 +163,7 @@ def test_matches_the_sample_by_sample_recursion(seed, f_c, sigma, scale, f_0):
     ref = recursion(theta, f_c, sigma, f_0 * f_c)
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-13 * f_c)
     held = np.flatnonzero(steps == 0.0) + 1
-    assert np.array_equal(got[held], got[held - 1])   # every hold holds F to the bit
+    assert np.array_equal(got[held], got[held - 1])  # every hold holds F to the bit
     assert np.max(np.abs(got)) <= f_c
 
 
@@ -162,8 +174,12 @@ def test_a_huge_step_saturates_exactly():
 
 def test_zero_level_and_bad_arguments():
     assert dahl_torque(np.linspace(0, 1, 5), 0.0, 50.0).tolist() == [0.0] * 5
-    for args in [(np.ones((2, 2)), 1.0, 50.0), (np.array([0.0, np.nan]), 1.0, 50.0),
-                 (np.zeros(3), -1.0, 50.0), (np.zeros(3), 1.0, 0.0)]:
+    for args in [
+        (np.ones((2, 2)), 1.0, 50.0),
+        (np.array([0.0, np.nan]), 1.0, 50.0),
+        (np.zeros(3), -1.0, 50.0),
+        (np.zeros(3), 1.0, 0.0),
+    ]:
         with pytest.raises(ValueError):
             dahl_torque(*args)
 
@@ -179,17 +195,24 @@ def test_friction_off_is_bit_identical_to_the_reference():
     for car in (default_vehicle(), default_vehicle().with_assist(True)):
         ref = respond(car, t, theta, U)
         # levels 0 with other stiffnesses: still off
-        off = respond(car.with_friction(column_stiffness_nm_per_rad=7.0,
-                                        rack_stiffness_nm_per_rad=900.0), t, theta, U)
+        off = respond(
+            car.with_friction(column_stiffness_nm_per_rad=7.0, rack_stiffness_nm_per_rad=900.0),
+            t,
+            theta,
+            U,
+        )
         assert not off.torque.column_friction_nm.any() and not off.torque.rack_friction_nm.any()
         for name in ("driver_nm", "load_nm", "assist_nm"):
             assert np.array_equal(getattr(ref.torque, name), getattr(off.torque, name))
     car = default_vehicle()
     ref = respond(car, t, theta, U)
     g, b_s = car.steering_gain, car.steering_damping_nm_s_per_rad(U)
-    formula = ((car.handwheel_inertia_kg_m2 + g**2 * car.road_wheel_inertia_kg_m2)
-               * ref.steer_accel_rad_s2 + g**2 * b_s * ref.steer_rate_rad_s
-               + g * car.trail_m * ref.front_force_n)
+    formula = (
+        (car.handwheel_inertia_kg_m2 + g**2 * car.road_wheel_inertia_kg_m2)
+        * ref.steer_accel_rad_s2
+        + g**2 * b_s * ref.steer_rate_rad_s
+        + g * car.trail_m * ref.front_force_n
+    )
     assert np.array_equal(ref.torque_nm, formula)
 
 
@@ -211,13 +234,13 @@ def test_frictions_add_where_they_act_without_assist():
 
 def test_the_assist_shares_the_rack_friction_but_not_the_column_friction():
     """Linear boost below saturation: T_tb = T_load/(1 + K), K = r_p·A_p·P_max/T_sat."""
-    car = default_vehicle().with_assist(True, boost_exponent=1.0,
-                                        valve_saturation_torque_nm=100.0)
-    car = car.with_friction(column_friction_nm=0.6, rack_friction_nm=2.0,
-                            rack_stiffness_nm_per_rad=80.0)
-    k = car.assist.max_assist_torque_nm / 100.0     # 0.438
+    car = default_vehicle().with_assist(True, boost_exponent=1.0, valve_saturation_torque_nm=100.0)
+    car = car.with_friction(
+        column_friction_nm=0.6, rack_friction_nm=2.0, rack_stiffness_nm_per_rad=80.0
+    )
+    k = car.assist.max_assist_torque_nm / 100.0  # 0.438
     theta = np.concatenate([np.linspace(0, 0.3, 60), np.linspace(0.3, -0.3, 120)])
-    still = np.zeros_like(theta)                   # no inertia, damping or tyre force
+    still = np.zeros_like(theta)  # no inertia, damping or tyre force
     out = handwheel_torque(car, U, still, still, still, steer_angle_rad=theta)
     rack = dahl_torque(theta, 2.0, 80.0)
     column = dahl_torque(theta, 0.6, 50.0)
@@ -228,13 +251,16 @@ def test_the_assist_shares_the_rack_friction_but_not_the_column_friction():
 def test_friction_is_rate_independent_in_the_model():
     """The same angle samples at two time scalings give the same friction torques."""
     _, theta = sine_input()
-    car = default_vehicle().with_assist(True).with_friction(column_friction_nm=0.5,
-                                                            rack_friction_nm=1.0)
+    car = (
+        default_vehicle()
+        .with_assist(True)
+        .with_friction(column_friction_nm=0.5, rack_friction_nm=1.0)
+    )
     slow = respond(car, np.arange(theta.size) * 0.02, theta, U).torque
     fast = respond(car, np.arange(theta.size) * 0.005, theta, U).torque
     assert np.array_equal(slow.column_friction_nm, fast.column_friction_nm)
     assert np.array_equal(slow.rack_friction_nm, fast.rack_friction_nm)
-    assert not np.array_equal(slow.damping_nm, fast.damping_nm)   # the rate terms do scale
+    assert not np.array_equal(slow.damping_nm, fast.damping_nm)  # the rate terms do scale
 
 
 def test_friction_puts_more_of_the_work_where_the_torque_opposes_the_motion():
@@ -265,9 +291,11 @@ def test_handwheel_torque_needs_the_angle_when_friction_is_on():
 # ------------------------------------------------------------------ the vehicle file
 def test_friction_from_the_vehicle_file(tmp_path):
     path = tmp_path / "car.yaml"
-    path.write_text("friction:\n  column_friction_nm: '0.5 N*m'\n"
-                    "  column_stiffness_nm_per_rad: '1 N*m/deg'\n  rack_friction_nm: 1.5\n",
-                    encoding="utf-8")
+    path.write_text(
+        "friction:\n  column_friction_nm: '0.5 N*m'\n"
+        "  column_stiffness_nm_per_rad: '1 N*m/deg'\n  rack_friction_nm: 1.5\n",
+        encoding="utf-8",
+    )
     friction = load_vehicle(path).friction
     assert friction.enabled
     assert friction.column_friction_nm == 0.5
@@ -279,38 +307,64 @@ def test_friction_from_the_vehicle_file(tmp_path):
 
 def test_a_friction_file_with_levels_zero_simulates_like_none(guarded_cli, tmp_path):
     zero = tmp_path / "zero.yaml"
-    zero.write_text("friction: {column_friction_nm: 0, rack_stiffness_nm_per_rad: 300}\n",
-                    encoding="utf-8")
+    zero.write_text(
+        "friction: {column_friction_nm: 0, rack_stiffness_nm_per_rad: 300}\n", encoding="utf-8"
+    )
     outs = []
     for extra in ([], ["--vehicle", zero]):
         out = tmp_path / f"out{len(outs)}.csv"
-        res = guarded_cli(["simulate", "--manoeuvre", "sine", "--speed-kph", "48",
-                           "-o", out, *extra])
+        res = guarded_cli(
+            ["simulate", "--manoeuvre", "sine", "--speed-kph", "48", "-o", out, *extra]
+        )
         assert res.status == 0, res.err
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]
 
 
-@pytest.mark.parametrize("body, fragments", [
-    ("friction: {column_friction_nm: -0.5}",
-     ["car.yaml: friction.column_friction_nm", "must be >= 0.0, got -0.5"]),
-    ("friction: {rack_friction_nm: 1000}",
-     ["friction.rack_friction_nm", "must be within 0.001..20 N*m, got 1000"]),
-    ("friction: {column_stiffness_nm_per_rad: 0}",
-     ["friction.column_stiffness_nm_per_rad", "must be > 0.0, got 0"]),
-    ("friction: {rack_stiffness_nm_per_rad: 1e300}",
-     ["friction.rack_stiffness_nm_per_rad", "within 1..100000 N*m/rad"]),
-    ("friction: {column_friction_nm: .nan}", ["friction.column_friction_nm", "got nan"]),
-    ("friction: {column_friction_nm: '0.5 J'}", ["'0.5 J'", "not a torque"]),
-    ("friction: {column_friction_nm: '0.5 m'}", ["'0.5 m' has units m"]),
-    ("friction: {enabled: true}",
-     ["friction.enabled: unknown key 'enabled'", "rack_friction_nm is above 0"]),
-    ("friction: 5", ["friction must be a mapping", "got 5"]),
-])
+@pytest.mark.parametrize(
+    "body, fragments",
+    [
+        (
+            "friction: {column_friction_nm: -0.5}",
+            ["car.yaml: friction.column_friction_nm", "must be >= 0.0, got -0.5"],
+        ),
+        (
+            "friction: {rack_friction_nm: 1000}",
+            ["friction.rack_friction_nm", "must be within 0.001..20 N*m, got 1000"],
+        ),
+        (
+            "friction: {column_stiffness_nm_per_rad: 0}",
+            ["friction.column_stiffness_nm_per_rad", "must be > 0.0, got 0"],
+        ),
+        (
+            "friction: {rack_stiffness_nm_per_rad: 1e300}",
+            ["friction.rack_stiffness_nm_per_rad", "within 1..100000 N*m/rad"],
+        ),
+        ("friction: {column_friction_nm: .nan}", ["friction.column_friction_nm", "got nan"]),
+        ("friction: {column_friction_nm: '0.5 J'}", ["'0.5 J'", "not a torque"]),
+        ("friction: {column_friction_nm: '0.5 m'}", ["'0.5 m' has units m"]),
+        (
+            "friction: {enabled: true}",
+            ["friction.enabled: unknown key 'enabled'", "rack_friction_nm is above 0"],
+        ),
+        ("friction: 5", ["friction must be a mapping", "got 5"]),
+    ],
+)
 def test_bad_friction_keys_are_one_line_errors(guarded_cli, tmp_path, body, fragments):
     path = tmp_path / "car.yaml"
     path.write_text(body + "\n", encoding="utf-8")
-    res = guarded_cli(["simulate", "--manoeuvre", "sine", "--speed-kph", "48",
-                       "-o", tmp_path / "out.csv", "--vehicle", path])
+    res = guarded_cli(
+        [
+            "simulate",
+            "--manoeuvre",
+            "sine",
+            "--speed-kph",
+            "48",
+            "-o",
+            tmp_path / "out.csv",
+            "--vehicle",
+            path,
+        ]
+    )
     res.assert_one_line_error(*fragments)
     assert not (tmp_path / "out.csv").exists()

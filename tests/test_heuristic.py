@@ -34,7 +34,7 @@ def test_motor_only_currents_powers_energy(simple_parts):
     tau = [0.5, -1.0, 2.0, 0.0]
     tr = make_trace([0, 0, 0, 0], [1.0, 1.0, -1.0, 0.0], tau, dt=0.01)
     r = allocate_heuristic(Design(motor=motor), tr)
-    np.testing.assert_array_equal(r.motor_torque_nm, tau)            # renders all torque
+    np.testing.assert_array_equal(r.motor_torque_nm, tau)  # renders all torque
     np.testing.assert_allclose(r.motor_current_a, np.array(tau) / 0.05)  # i = τ/K_t
     np.testing.assert_allclose(r.motor_power_w, 0.1 * (np.array(tau) / 0.05) ** 2)  # P = R·i²
     p = 0.1 * (np.array(tau) / 0.05) ** 2
@@ -93,9 +93,14 @@ def test_drag_brake(simple_parts):
     from sbwopt.components import MRBrake
 
     _, _, motor = simple_parts
-    drag = MRBrake(id="d", coil_resistance_ohm=10.0, max_current_a=1.0,
-                   curve={"current_a": [0.0, 1.0], "torque_nm": [0.2, 2.2]}, mass_kg=1.0,
-                   cost_usd=1.0)
+    drag = MRBrake(
+        id="d",
+        coil_resistance_ohm=10.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 1.0], "torque_nm": [0.2, 2.2]},
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
     # P>0 small demand (drag floor), P<0 (brake off but drags), ω=0 (holds exactly)
     tr = make_trace([0, 0, 0], [1.0, -1.0, 0.0], [0.1, 1.0, 0.1])
     r = allocate_heuristic(Design(brake=drag), tr)
@@ -111,9 +116,16 @@ def test_timeseries_columns(simple_parts):
     spring, brake, motor = simple_parts
     tr = make_trace([0.1, 0.2], [1.0, -1.0], [1.0, 1.0])
     df = allocate_heuristic(Design(spring=spring, brake=brake, motor=motor), tr).to_pandas()
-    assert list(df.columns) == ["time_s", "torque_nm", "spring_torque_nm", "brake_torque_nm",
-                                "motor_torque_nm", "brake_current_a", "motor_current_a",
-                                "sbw_torque_nm"]
+    assert list(df.columns) == [
+        "time_s",
+        "torque_nm",
+        "spring_torque_nm",
+        "brake_torque_nm",
+        "motor_torque_nm",
+        "brake_current_a",
+        "motor_current_a",
+        "sbw_torque_nm",
+    ]
 
 
 finite = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
@@ -132,8 +144,11 @@ def traces(draw):
 def designs(draw, parts):
     spring, brake, motor = parts
     pick = draw(st.tuples(st.booleans(), st.booleans(), st.booleans()).filter(any))
-    return Design(spring=spring if pick[0] else None, brake=brake if pick[1] else None,
-                  motor=motor if pick[2] else None)
+    return Design(
+        spring=spring if pick[0] else None,
+        brake=brake if pick[1] else None,
+        motor=motor if pick[2] else None,
+    )
 
 
 @settings(max_examples=150, deadline=None)

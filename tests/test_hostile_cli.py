@@ -37,6 +37,7 @@ def _warm_imports():
 @pytest.fixture
 def full_disk(monkeypatch):
     """Every fsync fails with ENOSPC, as on a full disk."""
+
     def _full(fd):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
@@ -58,8 +59,7 @@ def _tables(out):
     return ["thesis-tables", TRACE, "-o", out]
 
 
-WRITERS = {"simulate": lambda out: [*SIM, "-o", out], "allocate": _alloc,
-           "thesis-tables": _tables}
+WRITERS = {"simulate": lambda out: [*SIM, "-o", out], "allocate": _alloc, "thesis-tables": _tables}
 
 
 # ------------------------------------------------------------------ write paths
@@ -129,18 +129,21 @@ def test_atomic_write_keeps_old_file_and_names_the_reason(tmp_path, full_disk):
 
 
 # ------------------------------------------------------------------ simulate numbers
-@pytest.mark.parametrize("flags, words", [
-    (["--speed-kph", "1e308"], ("--speed-kph", "between 1 and 500 km/h", "1e+308")),
-    (["--speed-kph", "nan"], ("--speed-kph",)),
-    (["--speed-kph", "0.5"], ("--speed-kph", "between 1 and 500")),
-    (["--speed-kph", "48", "--duration-s", "1e9"], ("--duration-s", "1e+11 samples", "GiB")),
-    (["--speed-kph", "48", "--duration-s", "inf"], ("--duration-s",)),
-    (["--speed-kph", "48", "--sample-rate-hz", "1e9"], ("--sample-rate-hz", "10000 Hz")),
-    (["--speed-kph", "48", "--sample-rate-hz", "1e-300"], ("fewer than 3 samples",)),
-    (["--speed-kph", "48", "--amplitude-deg", "1e308"], ("--amplitude-deg", "1080 deg")),
-    (["--speed-kph", "48", "--frequency-hz", "1e308"], ("--frequency-hz", "50 Hz")),
-    (["--speed-kph", "48", "--frequency-hz", "1e-300"], ("--frequency-hz", "half a cycle")),
-])
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--speed-kph", "1e308"], ("--speed-kph", "between 1 and 500 km/h", "1e+308")),
+        (["--speed-kph", "nan"], ("--speed-kph",)),
+        (["--speed-kph", "0.5"], ("--speed-kph", "between 1 and 500")),
+        (["--speed-kph", "48", "--duration-s", "1e9"], ("--duration-s", "1e+11 samples", "GiB")),
+        (["--speed-kph", "48", "--duration-s", "inf"], ("--duration-s",)),
+        (["--speed-kph", "48", "--sample-rate-hz", "1e9"], ("--sample-rate-hz", "10000 Hz")),
+        (["--speed-kph", "48", "--sample-rate-hz", "1e-300"], ("fewer than 3 samples",)),
+        (["--speed-kph", "48", "--amplitude-deg", "1e308"], ("--amplitude-deg", "1080 deg")),
+        (["--speed-kph", "48", "--frequency-hz", "1e308"], ("--frequency-hz", "50 Hz")),
+        (["--speed-kph", "48", "--frequency-hz", "1e-300"], ("--frequency-hz", "half a cycle")),
+    ],
+)
 def test_simulate_sine_numbers(guarded_cli, tmp_path, flags, words):
     out = tmp_path / "t.csv"
     res = guarded_cli(["simulate", "--manoeuvre", "sine", *flags, "-o", out])
@@ -148,13 +151,16 @@ def test_simulate_sine_numbers(guarded_cli, tmp_path, flags, words):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("manoeuvre, flags, words", [
-    ("step", ["--rise-time-s", "1e308"], ("--rise-time-s", "ends after the record")),
-    ("step", ["--rise-time-s", "-1"], ("--rise-time-s",)),
-    ("iso3888-1", ["--offset-m", "1e308"], ("--offset-m", "between -10 and 10 m")),
-    ("iso3888-1", ["--seed", str(2**70)], ("--seed", "2**64 - 1")),
-    ("iso3888-1", ["--speed-kph", "1.5"], ("noise record", "at least 2.4 km/h")),
-])
+@pytest.mark.parametrize(
+    "manoeuvre, flags, words",
+    [
+        ("step", ["--rise-time-s", "1e308"], ("--rise-time-s", "ends after the record")),
+        ("step", ["--rise-time-s", "-1"], ("--rise-time-s",)),
+        ("iso3888-1", ["--offset-m", "1e308"], ("--offset-m", "between -10 and 10 m")),
+        ("iso3888-1", ["--seed", str(2**70)], ("--seed", "2**64 - 1")),
+        ("iso3888-1", ["--speed-kph", "1.5"], ("noise record", "at least 2.4 km/h")),
+    ],
+)
 def test_simulate_other_numbers(guarded_cli, tmp_path, manoeuvre, flags, words):
     argv = ["simulate", "--manoeuvre", manoeuvre, *flags, "-o", tmp_path / "t.csv"]
     if "--speed-kph" not in flags:
@@ -164,23 +170,27 @@ def test_simulate_other_numbers(guarded_cli, tmp_path, manoeuvre, flags, words):
 
 def test_speed_beyond_the_model_range_warns(guarded_cli, tmp_path):
     out = tmp_path / "t.csv"
-    res = guarded_cli(["simulate", "--manoeuvre", "sine", "--speed-kph", "250", "--duration-s",
-                       "3", "-o", out])
+    res = guarded_cli(
+        ["simulate", "--manoeuvre", "sine", "--speed-kph", "250", "--duration-s", "3", "-o", out]
+    )
     assert res.status == 0 and out.is_file()
     assert res.err.startswith("warning: --speed-kph 250: outside the 10-200 km/h")
 
 
 # ------------------------------------------------------------------ spring numbers
-@pytest.mark.parametrize("flags, words", [
-    (["--weights", "1e308"], ("--weights", "1e+308", "between 1e-06 and 1e+06")),
-    (["--weights", "nan"], ("--weights",)),
-    (["--weights", "-1"], ("--weights",)),
-    (["--weights", "0"], ("--weights", "every weight is 0")),
-    (["--over-weight", "1e308"], ("--over-weight", "between 0.001 and 1000")),
-    (["--over-weight", "nan"], ("--over-weight",)),
-    (["--min", "1e308"], ("--min", "at most 10000 N·m/rad")),
-    (["--max", "inf"], ("--max",)),
-])
+@pytest.mark.parametrize(
+    "flags, words",
+    [
+        (["--weights", "1e308"], ("--weights", "1e+308", "between 1e-06 and 1e+06")),
+        (["--weights", "nan"], ("--weights",)),
+        (["--weights", "-1"], ("--weights",)),
+        (["--weights", "0"], ("--weights", "every weight is 0")),
+        (["--over-weight", "1e308"], ("--over-weight", "between 0.001 and 1000")),
+        (["--over-weight", "nan"], ("--over-weight",)),
+        (["--min", "1e308"], ("--min", "at most 10000 N·m/rad")),
+        (["--max", "inf"], ("--max",)),
+    ],
+)
 def test_spring_numbers(guarded_cli, hand_csv, flags, words):
     res = guarded_cli(["spring", hand_csv, *flags, "--json"])
     res.assert_one_line_error(*words)
@@ -190,18 +200,21 @@ def test_spring_numbers(guarded_cli, hand_csv, flags, words):
 def test_spring_huge_weights_never_give_nan(guarded_cli, hand_csv, tmp_path):
     other = tmp_path / "other.csv"
     other.write_text(hand_csv.read_text())
-    guarded_cli(["spring", hand_csv, other, "--weights", "1e308", "1e308"]
-                ).assert_one_line_error("--weights")
+    guarded_cli(["spring", hand_csv, other, "--weights", "1e308", "1e308"]).assert_one_line_error(
+        "--weights"
+    )
 
 
 def test_allocate_spring_rate_out_of_range(guarded_cli):
     guarded_cli(["allocate", TRACE, "--spring-rate", "1e308"]).assert_one_line_error(
-        "--spring-rate")
+        "--spring-rate"
+    )
 
 
 def test_thesis_tables_pi_max_nan(guarded_cli):
-    guarded_cli(["thesis-tables", TRACE, "--strategy", "optimal", "--pi-max", "nan"]
-                ).assert_one_line_error("--pi-max")
+    guarded_cli(
+        ["thesis-tables", TRACE, "--strategy", "optimal", "--pi-max", "nan"]
+    ).assert_one_line_error("--pi-max")
 
 
 def test_steer_input_beyond_three_turns(guarded_cli, tmp_path):
@@ -214,12 +227,15 @@ def test_steer_input_beyond_three_turns(guarded_cli, tmp_path):
 
 
 # ------------------------------------------------------------------ the library's own ranges
-@pytest.mark.parametrize("func, args, kwargs, words", [
-    ("sine_input", (1e308, 0.4), {}, "amplitude_rad"),
-    ("sine_input", (0.5, 0.4), {"duration_s": 1e12}, "samples"),
-    ("sine_input", (0.5, 1e-300), {}, "half a cycle"),
-    ("step_input", (0.5,), {"rise_time_s": 1e308}, "rise_time_s"),
-])
+@pytest.mark.parametrize(
+    "func, args, kwargs, words",
+    [
+        ("sine_input", (1e308, 0.4), {}, "amplitude_rad"),
+        ("sine_input", (0.5, 0.4), {"duration_s": 1e12}, "samples"),
+        ("sine_input", (0.5, 1e-300), {}, "half a cycle"),
+        ("step_input", (0.5,), {"rise_time_s": 1e308}, "rise_time_s"),
+    ],
+)
 def test_inputs_refuse_absurd_numbers(func, args, kwargs, words):
     from sbwopt.errors import UsageError
     from sbwopt.manoeuvre import inputs
@@ -249,18 +265,32 @@ def test_iso_course_refuses_absurd_offsets(offset_m):
 
 def test_a_huge_flag_value_is_quoted_only_as_an_excerpt(guarded_cli, tmp_path):
     seed = "5" * 5000 + "x"
-    res = guarded_cli(["simulate", "--manoeuvre", "iso3888-1", "--speed-kph", "48", "--seed",
-                       seed, "-o", tmp_path / "t.csv"])
+    res = guarded_cli(
+        [
+            "simulate",
+            "--manoeuvre",
+            "iso3888-1",
+            "--speed-kph",
+            "48",
+            "--seed",
+            seed,
+            "-o",
+            tmp_path / "t.csv",
+        ]
+    )
     line = res.assert_one_line_error("--seed", "(5001 characters)")
     assert len(line) < 300
     assert not (tmp_path / "t.csv").exists()
 
 
-@pytest.mark.parametrize("rate, words", [
-    ("1e-13", "must be a number >= 1e-12 N·m/rad"),   # below the spring model's floor
-    ("inf", "expected a number, then a unit"),
-    ("1_000", "unknown unit"),
-])
+@pytest.mark.parametrize(
+    "rate, words",
+    [
+        ("1e-13", "must be a number >= 1e-12 N·m/rad"),  # below the spring model's floor
+        ("inf", "expected a number, then a unit"),
+        ("1_000", "unknown unit"),
+    ],
+)
 def test_spring_rate_flag_outside_the_model(guarded_cli, hand_csv, rate, words):
     res = guarded_cli(["allocate", hand_csv, "--spring-rate", rate, "--json"])
     res.assert_one_line_error("--spring-rate", words)

@@ -40,8 +40,11 @@ def run48():
 def test_iso3888_1_geometry_matches_thesis_table_3():
     course = iso3888_1_course(1.694)
     s1, s3, s56 = course.lanes
-    assert [(lane.x_start_m, lane.x_end_m) for lane in course.lanes] == \
-        [(0.0, 15.0), (45.0, 70.0), (95.0, 125.0)]
+    assert [(lane.x_start_m, lane.x_end_m) for lane in course.lanes] == [
+        (0.0, 15.0),
+        (45.0, 70.0),
+        (95.0, 125.0),
+    ]
     assert [round(lane.width_m, 2) for lane in course.lanes] == [2.11, 2.28, 2.45]
     assert s1.width_m == pytest.approx(1.1 * 1.694 + 0.25)
     assert s3.width_m == pytest.approx(1.2 * 1.694 + 0.25)
@@ -55,8 +58,9 @@ def test_iso3888_1_geometry_matches_thesis_table_3():
 
 
 def test_offset_is_a_parameter():
-    assert iso3888_1_course(1.694, offset_m=4.0).lanes[1].centre_m == \
-        pytest.approx(iso3888_1_course(1.694).lanes[1].centre_m + 0.5)
+    assert iso3888_1_course(1.694, offset_m=4.0).lanes[1].centre_m == pytest.approx(
+        iso3888_1_course(1.694).lanes[1].centre_m + 0.5
+    )
 
 
 def test_reference_path_holds_lane_centres_and_is_smooth():
@@ -143,8 +147,13 @@ def test_draws_stay_in_their_ranges():
 
 def test_driver_bridges_his_delay_with_his_internal_model(car):
     man = get_manoeuvre("iso3888-1", car)
-    quiet = Variability(preview_spread=0.0, aim_spread_m=0.0, start_spread_m=0.0,
-                        noise_rms_deg=0.0, delay_range_s=(0.15, 0.15))
+    quiet = Variability(
+        preview_spread=0.0,
+        aim_spread_m=0.0,
+        start_spread_m=0.0,
+        noise_rms_deg=0.0,
+        delay_range_s=(0.15, 0.15),
+    )
     fast = replace(man, variability=quiet)
     slow = replace(man, variability=replace(quiet, delay_range_s=(0.3, 0.3)))
     a = simulate_manoeuvre(car, fast, kph_to_m_s(48)).trace.steer_angle_rad
@@ -153,12 +162,12 @@ def test_driver_bridges_his_delay_with_his_internal_model(car):
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
     # with noise the later correction shows
     noisy = replace(man.variability, preview_spread=0.0, aim_spread_m=0.0, start_spread_m=0.0)
-    c = simulate_manoeuvre(car, replace(man, variability=replace(noisy, delay_range_s=(0.15,
-                                                                                        0.15))),
-                           kph_to_m_s(48)).trace.steer_angle_rad
-    d = simulate_manoeuvre(car, replace(man, variability=replace(noisy, delay_range_s=(0.3,
-                                                                                       0.3))),
-                           kph_to_m_s(48)).trace.steer_angle_rad
+    c = simulate_manoeuvre(
+        car, replace(man, variability=replace(noisy, delay_range_s=(0.15, 0.15))), kph_to_m_s(48)
+    ).trace.steer_angle_rad
+    d = simulate_manoeuvre(
+        car, replace(man, variability=replace(noisy, delay_range_s=(0.3, 0.3))), kph_to_m_s(48)
+    ).trace.steer_angle_rad
     assert np.max(np.abs(c - d)) > 1e-4
 
 
@@ -201,11 +210,20 @@ def test_read_steer_input_in_degrees(tmp_path):
     np.testing.assert_allclose(s.steer_angle_rad, np.deg2rad([0, 1, 2]))
 
 
-@pytest.mark.parametrize("text, words", [
-    ("time_s,angle\n0,0\n0.01,1\n0.02,2\n", "missing required column steer_angle_rad or steer_angle_deg"),
-    ("time_s,steer_angle_rad\n0,0\n0.01,x\n0.02,2\n", "line 3: column steer_angle_rad"),
-    ("time_s,steer_angle_rad\n0,0\n0.01,1\n0.03,2\n0.04,2\n", "line 4: column time_s must have"),
-])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (
+            "time_s,angle\n0,0\n0.01,1\n0.02,2\n",
+            "missing required column steer_angle_rad or steer_angle_deg",
+        ),
+        ("time_s,steer_angle_rad\n0,0\n0.01,x\n0.02,2\n", "line 3: column steer_angle_rad"),
+        (
+            "time_s,steer_angle_rad\n0,0\n0.01,1\n0.03,2\n0.04,2\n",
+            "line 4: column time_s must have",
+        ),
+    ],
+)
 def test_read_steer_input_errors_name_file_and_line(tmp_path, text, words):
     path = tmp_path / "angle.csv"
     path.write_text(text)
@@ -217,8 +235,19 @@ def test_read_steer_input_errors_name_file_and_line(tmp_path, text, words):
 # ------------------------------------------------------------------------- CLI
 def test_cli_closed_loop(tmp_path, capsys):
     out = tmp_path / "trace.csv"
-    code = main(["simulate", "--manoeuvre", "iso3888-1", "--speed-kph", "48", "--seed", "1",
-                 "-o", str(out)])
+    code = main(
+        [
+            "simulate",
+            "--manoeuvre",
+            "iso3888-1",
+            "--speed-kph",
+            "48",
+            "--seed",
+            "1",
+            "-o",
+            str(out),
+        ]
+    )
     assert code == 0
     line = capsys.readouterr().out.strip()
     assert line.startswith(f"wrote {out}: iso3888-1 seed 1 at 48 km/h")
@@ -231,22 +260,31 @@ def test_cli_open_loop_from_file_reproduces_the_model(tmp_path, capsys, car):
     angle = tmp_path / "angle.csv"
     t = np.arange(0.0, 5.0, 0.01)
     theta = np.deg2rad(30.0) * np.sin(2 * np.pi * 0.5 * t)
-    np.savetxt(angle, np.column_stack([t, np.rad2deg(theta)]), delimiter=",",
-               header="time_s,steer_angle_deg", comments="")
+    np.savetxt(
+        angle,
+        np.column_stack([t, np.rad2deg(theta)]),
+        delimiter=",",
+        header="time_s,steer_angle_deg",
+        comments="",
+    )
     out = tmp_path / "trace.csv"
-    assert main(["simulate", "--steer-input", str(angle), "--speed-kph", "64",
-                 "-o", str(out)]) == 0
+    assert (
+        main(["simulate", "--steer-input", str(angle), "--speed-kph", "64", "-o", str(out)]) == 0
+    )
     assert "open loop (angle)" in capsys.readouterr().out
     tr = load_trace(out)
     direct = simulate_open_loop(car, t, theta, kph_to_m_s(64))
     np.testing.assert_allclose(tr.torque_nm, direct.torque_nm, rtol=1e-8, atol=1e-9)
 
 
-@pytest.mark.parametrize("argv", [
-    ["--manoeuvre", "sine", "--amplitude-deg", "30", "--frequency-hz", "0.5"],
-    ["--manoeuvre", "step", "--amplitude-deg", "10", "--rise-time-s", "0.3"],
-    ["--manoeuvre", "highway-lane-change", "--seed", "2"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--manoeuvre", "sine", "--amplitude-deg", "30", "--frequency-hz", "0.5"],
+        ["--manoeuvre", "step", "--amplitude-deg", "10", "--rise-time-s", "0.3"],
+        ["--manoeuvre", "highway-lane-change", "--seed", "2"],
+    ],
+)
 def test_cli_other_manoeuvres(tmp_path, capsys, argv):
     out = tmp_path / "t.csv"
     assert main(["simulate", *argv, "--speed-kph", "97", "-o", str(out)]) == 0
@@ -257,33 +295,63 @@ def test_cli_vehicle_override(tmp_path, capsys):
     car = tmp_path / "car.yaml"
     car.write_text("steering_ratio: 18\n")
     out = tmp_path / "t.csv"
-    assert main(["simulate", "--manoeuvre", "sine", "--speed-kph", "48", "--vehicle", str(car),
-                 "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--manoeuvre",
+                "sine",
+                "--speed-kph",
+                "48",
+                "--vehicle",
+                str(car),
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     default = tmp_path / "d.csv"
     assert main(["simulate", "--manoeuvre", "sine", "--speed-kph", "48", "-o", str(default)]) == 0
-    assert np.max(np.abs(load_trace(out).lat_accel_m_s2)) < \
-        np.max(np.abs(load_trace(default).lat_accel_m_s2))
+    assert np.max(np.abs(load_trace(out).lat_accel_m_s2)) < np.max(
+        np.abs(load_trace(default).lat_accel_m_s2)
+    )
 
 
-@pytest.mark.parametrize("argv, words", [
-    (["--steer-input", "a.csv", "--manoeuvre", "iso3888-1", "--speed-kph", "48"],
-     "error: command line: --steer-input and --manoeuvre both given (give one:"),
-    (["--speed-kph", "48"], "error: command line: no input given (add --manoeuvre"),
-    (["--manoeuvre", "iso3888-1", "--speed-kph", "0"], "error: --speed-kph: must be > 0"),
-    (["--manoeuvre", "iso3888-1", "--speed-kph", "-10"], "error: --speed-kph: must be > 0"),
-    (["--manoeuvre", "slalom", "--speed-kph", "48"],
-     "error: --manoeuvre: unknown manoeuvre 'slalom' (use one of iso3888-1, "
-     "highway-lane-change, sine, step)"),
-    (["--manoeuvre", "step", "--seed", "3", "--speed-kph", "48"],
-     "error: --seed: does not apply to --manoeuvre step (drop --seed)"),
-    (["--manoeuvre", "iso3888-1", "--frequency-hz", "1", "--speed-kph", "48"],
-     "error: --frequency-hz: does not apply"),
-    (["--manoeuvre", "highway-lane-change", "--offset-m", "3", "--speed-kph", "97"],
-     "error: --offset-m: applies to iso3888-1 only"),
-    (["--steer-input", "missing.csv", "--speed-kph", "48"],
-     "missing.csv: steering input file not found"),
-])
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (
+            ["--steer-input", "a.csv", "--manoeuvre", "iso3888-1", "--speed-kph", "48"],
+            "error: command line: --steer-input and --manoeuvre both given (give one:",
+        ),
+        (["--speed-kph", "48"], "error: command line: no input given (add --manoeuvre"),
+        (["--manoeuvre", "iso3888-1", "--speed-kph", "0"], "error: --speed-kph: must be > 0"),
+        (["--manoeuvre", "iso3888-1", "--speed-kph", "-10"], "error: --speed-kph: must be > 0"),
+        (
+            ["--manoeuvre", "slalom", "--speed-kph", "48"],
+            "error: --manoeuvre: unknown manoeuvre 'slalom' (use one of iso3888-1, "
+            "highway-lane-change, sine, step)",
+        ),
+        (
+            ["--manoeuvre", "step", "--seed", "3", "--speed-kph", "48"],
+            "error: --seed: does not apply to --manoeuvre step (drop --seed)",
+        ),
+        (
+            ["--manoeuvre", "iso3888-1", "--frequency-hz", "1", "--speed-kph", "48"],
+            "error: --frequency-hz: does not apply",
+        ),
+        (
+            ["--manoeuvre", "highway-lane-change", "--offset-m", "3", "--speed-kph", "97"],
+            "error: --offset-m: applies to iso3888-1 only",
+        ),
+        (
+            ["--steer-input", "missing.csv", "--speed-kph", "48"],
+            "missing.csv: steering input file not found",
+        ),
+    ],
+)
 def test_cli_usage_errors_exit_2(tmp_path, capsys, argv, words):
     code = main(["simulate", *argv, "-o", str(tmp_path / "t.csv")])
     assert code == 2
@@ -295,8 +363,19 @@ def test_cli_usage_errors_exit_2(tmp_path, capsys, argv, words):
 def test_cli_bad_vehicle_file_exits_2(tmp_path, capsys):
     car = tmp_path / "car.yaml"
     car.write_text("mass_kg: -5\n")
-    code = main(["simulate", "--manoeuvre", "sine", "--speed-kph", "48", "--vehicle", str(car),
-                 "-o", str(tmp_path / "t.csv")])
+    code = main(
+        [
+            "simulate",
+            "--manoeuvre",
+            "sine",
+            "--speed-kph",
+            "48",
+            "--vehicle",
+            str(car),
+            "-o",
+            str(tmp_path / "t.csv"),
+        ]
+    )
     assert code == 2
     assert f"error: {car}: mass_kg: mass_kg must be > 0" in capsys.readouterr().err
 

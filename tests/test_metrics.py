@@ -21,8 +21,19 @@ def test_compute_metrics_by_hand():
     tm = np.array([0.0, 0.0, -1.0, 0.0])
     ib = np.array([0.25, 0.5, 0.0, 0.0])
     im = np.array([0.0, 0.0, -10.0, 1e-7])
-    m = compute_metrics(req, ts, tb, tm, ib, im, 0.1, brake_resistance_ohm=20.0,
-                        motor_resistance_ohm=0.1, cost_usd=301.0, mass_kg=3.0)
+    m = compute_metrics(
+        req,
+        ts,
+        tb,
+        tm,
+        ib,
+        im,
+        0.1,
+        brake_resistance_ohm=20.0,
+        motor_resistance_ohm=0.1,
+        cost_usd=301.0,
+        mass_kg=3.0,
+    )
     # errors: 0, 0.5, 0, 0 -> mean of squares 0.0625
     assert m.pi_nm2 == pytest.approx(0.0625)
     # brake power 20·i²: 1.25, 5, 0, 0 -> trapz 0.1·(6.25 - 0.625) = 0.5625
@@ -49,10 +60,22 @@ def _m(**kw):
 
 
 def test_aggregation_means_and_maxima():
-    a = _m(pi_nm2=1.0, energy_j=10.0, peak_motor_torque_nm=2.0, motor_on_pct=10.0,
-           rms_motor_torque_nm=3.0, cost_usd=5.0)
-    b = _m(pi_nm2=3.0, energy_j=30.0, peak_motor_torque_nm=1.0, motor_on_pct=30.0,
-           rms_motor_torque_nm=4.0, cost_usd=5.0)
+    a = _m(
+        pi_nm2=1.0,
+        energy_j=10.0,
+        peak_motor_torque_nm=2.0,
+        motor_on_pct=10.0,
+        rms_motor_torque_nm=3.0,
+        cost_usd=5.0,
+    )
+    b = _m(
+        pi_nm2=3.0,
+        energy_j=30.0,
+        peak_motor_torque_nm=1.0,
+        motor_on_pct=30.0,
+        rms_motor_torque_nm=4.0,
+        cost_usd=5.0,
+    )
     agg = aggregate_metrics([a, b])
     assert agg.pi_nm2 == 2.0 and agg.energy_j == 20.0 and agg.motor_on_pct == 20.0
     assert agg.peak_motor_torque_nm == 2.0
@@ -77,8 +100,12 @@ def test_metrics_are_a_read_only_dict_with_attributes():
     assert isinstance(m, dict) and list(m) == list(METRIC_NAMES)
     assert m["energy_j"] == m.energy_j and json.loads(json.dumps(m)) == dict(m)
     assert pickle.loads(pickle.dumps(m)) == m
-    for change in (lambda: m.__setitem__("energy_j", 0.0), lambda: m.update(energy_j=0.0),
-                   lambda: setattr(m, "energy_j", 0.0), lambda: m.pop("energy_j")):
+    for change in (
+        lambda: m.__setitem__("energy_j", 0.0),
+        lambda: m.update(energy_j=0.0),
+        lambda: setattr(m, "energy_j", 0.0),
+        lambda: m.pop("energy_j"),
+    ):
         with pytest.raises(TypeError, match="read-only"):
             change()
     with pytest.raises(TypeError, match="missing"):

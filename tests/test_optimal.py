@@ -76,9 +76,14 @@ def test_loose_budget_needs_no_current(simple_parts):
 
 def test_drag_brake_bounds(simple_parts):
     _, _, motor = simple_parts
-    drag = MRBrake(id="d", coil_resistance_ohm=10.0, max_current_a=1.0,
-                   curve={"current_a": [0.0, 1.0], "torque_nm": [0.2, 2.2]}, mass_kg=1.0,
-                   cost_usd=1.0)
+    drag = MRBrake(
+        id="d",
+        coil_resistance_ohm=10.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 1.0], "torque_nm": [0.2, 2.2]},
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
     tr = make_trace([0, 0, 0, 0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, 0.1, 0.0])
     r = allocate_optimal(Design(brake=drag, motor=motor), tr, pi_max_nm2=0.0)
     # moving: the brake drags 0.2 N·m against ω; at rest it holds 0.1 N·m without current
@@ -88,8 +93,15 @@ def test_drag_brake_bounds(simple_parts):
 
 
 def test_rms_limit_out_of_reach_gives_the_exact_least_error():
-    motor = Motor(id="m", peak_torque_nm=3.0, torque_constant_nm_per_a=0.05, resistance_ohm=0.1,
-                  continuous_torque_nm=0.5, mass_kg=1.0, cost_usd=1.0)
+    motor = Motor(
+        id="m",
+        peak_torque_nm=3.0,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        continuous_torque_nm=0.5,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
     t = np.arange(200) * 0.01
     e = np.sin(2 * t)
     tr = make_trace(np.zeros(200), np.ones(200), e, dt=0.01)
@@ -105,8 +117,15 @@ def test_rms_limit_out_of_reach_gives_the_exact_least_error():
 
 def test_voltage_limit_bounds_the_motor():
     # K_e = K_t = 0.05 V·s/rad, R 0.1 Ω, 1 V: |0.1·τ/0.05 + 0.05·ω| <= 1 → τ <= 0.5 − 0.025·ω
-    motor = Motor(id="v", peak_torque_nm=3.0, torque_constant_nm_per_a=0.05, resistance_ohm=0.1,
-                  voltage_v=1.0, mass_kg=1.0, cost_usd=1.0)
+    motor = Motor(
+        id="v",
+        peak_torque_nm=3.0,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        voltage_v=1.0,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
     tr = make_trace([0, 0, 0], [0.0, 4.0, 0.0], [0.0, 2.0, 0.0])
     r = allocate_optimal(Design(motor=motor), tr, pi_max_nm2=0.0)
     assert r.motor_torque_nm[1] == pytest.approx(0.4)
@@ -123,15 +142,34 @@ def test_bad_budget_and_method(simple_parts):
 
 
 # ---------------------------------------------------------------- properties
-CONVEX = MRBrake(id="convex", coil_resistance_ohm=21.0, max_current_a=1.5,
-                 curve={"current_a": [0, 0.2, 0.45, 0.75, 1.1, 1.5],
-                        "torque_nm": [0, 1, 2, 3, 4, 5]}, mass_kg=1.0, cost_usd=1.0)
-LUMPY = MRBrake(id="lumpy", coil_resistance_ohm=21.0, max_current_a=1.2,
-                curve={"current_a": [0, 0.15, 0.25, 0.35, 0.425, 0.6, 1.0, 1.5],
-                       "torque_nm": [0.1, 1.0, 1.5, 2.0, 2.5, 3.5, 5.0, 5.75]},
-                mass_kg=1.0, cost_usd=1.0)
-MOTOR = Motor(id="mot", peak_torque_nm=2.0, torque_constant_nm_per_a=0.03, resistance_ohm=0.07,
-              voltage_v=24.0, mass_kg=1.0, cost_usd=1.0)
+CONVEX = MRBrake(
+    id="convex",
+    coil_resistance_ohm=21.0,
+    max_current_a=1.5,
+    curve={"current_a": [0, 0.2, 0.45, 0.75, 1.1, 1.5], "torque_nm": [0, 1, 2, 3, 4, 5]},
+    mass_kg=1.0,
+    cost_usd=1.0,
+)
+LUMPY = MRBrake(
+    id="lumpy",
+    coil_resistance_ohm=21.0,
+    max_current_a=1.2,
+    curve={
+        "current_a": [0, 0.15, 0.25, 0.35, 0.425, 0.6, 1.0, 1.5],
+        "torque_nm": [0.1, 1.0, 1.5, 2.0, 2.5, 3.5, 5.0, 5.75],
+    },
+    mass_kg=1.0,
+    cost_usd=1.0,
+)
+MOTOR = Motor(
+    id="mot",
+    peak_torque_nm=2.0,
+    torque_constant_nm_per_a=0.03,
+    resistance_ohm=0.07,
+    voltage_v=24.0,
+    mass_kg=1.0,
+    cost_usd=1.0,
+)
 
 
 @st.composite
@@ -144,15 +182,16 @@ def demand(draw, n_max=60):
     theta = 0.6 * np.sin(2 * np.pi * f * t) + 0.05 * rng.standard_normal(n)
     omega = rng.standard_normal(n) * 3.0
     omega[rng.random(n) < 0.1] = 0.0
-    tau = draw(st.floats(0.5, 4.0)) * np.sin(2 * np.pi * f * t + draw(st.floats(0, 3))) \
-        + 0.3 * rng.standard_normal(n)
+    tau = draw(st.floats(0.5, 4.0)) * np.sin(
+        2 * np.pi * f * t + draw(st.floats(0, 3))
+    ) + 0.3 * rng.standard_normal(n)
     return make_trace(theta, omega, tau, dt=0.01)
 
 
 def _check_constraints(r, design, budget):
     om = np.asarray(r.trace.steer_rate_rad_s)
     tb, tm = r.brake_torque_nm, r.motor_torque_nm
-    assert np.all(tb * om >= 0.0)                                  # passivity
+    assert np.all(tb * om >= 0.0)  # passivity
     if design.brake is not None:
         b = design.brake
         assert np.all(np.abs(tb) <= b.max_torque_nm * (1 + 1e-12))
@@ -172,10 +211,15 @@ def _check_constraints(r, design, budget):
         assert r.metrics.pi_nm2 <= budget * (1 + 1e-9) + 1e-15
 
 
-designs = st.sampled_from([
-    Design(brake=CONVEX), Design(motor=MOTOR), Design(brake=CONVEX, motor=MOTOR),
-    Design(brake=LUMPY), Design(brake=LUMPY, motor=MOTOR),
-])
+designs = st.sampled_from(
+    [
+        Design(brake=CONVEX),
+        Design(motor=MOTOR),
+        Design(brake=CONVEX, motor=MOTOR),
+        Design(brake=LUMPY),
+        Design(brake=LUMPY, motor=MOTOR),
+    ]
+)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -199,10 +243,13 @@ def test_never_worse_than_the_heuristic(tr, design, slack):
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(tr=demand(n_max=40),
-       design=st.sampled_from([Design(brake=CONVEX), Design(motor=MOTOR),
-                               Design(brake=CONVEX, motor=MOTOR)]),
-       frac=st.floats(0.02, 0.9))
+@given(
+    tr=demand(n_max=40),
+    design=st.sampled_from(
+        [Design(brake=CONVEX), Design(motor=MOTOR), Design(brake=CONVEX, motor=MOTOR)]
+    ),
+    frac=st.floats(0.02, 0.9),
+)
 def test_fast_path_equals_casadi(tr, design, frac):
     # both exact on a convex current map: energies agree and the same constraints bind
     fast0 = allocate_optimal(design, tr, 0.0, method="fast")
@@ -228,8 +275,11 @@ def test_fast_path_on_the_thesis_lord_curve_is_no_worse_than_casadi(root):
 
     cat = load_catalogs([root / "catalogs/thesis.yaml"])
     tr = load_trace(root / "problems/thesis/iso3888-1_48kph_run2.csv")
-    d = Design(spring=cat.spring("spring-0.102"), brake=cat.brake("LORD-RD-2069-01"),
-               motor=cat.motor("BN34-25EN-01LH"))
+    d = Design(
+        spring=cat.spring("spring-0.102"),
+        brake=cat.brake("LORD-RD-2069-01"),
+        motor=cat.motor("BN34-25EN-01LH"),
+    )
     fast = allocate_optimal(d, tr, 1e-3, method="fast")
     nlp = allocate_optimal(d, tr, 1e-3, method="casadi")
     # the NLP works on the convex envelope of the LORD map; the fast path is exact
@@ -239,8 +289,16 @@ def test_fast_path_on_the_thesis_lord_curve_is_no_worse_than_casadi(root):
 
 
 def _rms_motor(limit_nm: float) -> Motor:
-    return Motor(id="rms", peak_torque_nm=2.0, torque_constant_nm_per_a=0.03, resistance_ohm=0.07,
-                 voltage_v=24.0, continuous_torque_nm=limit_nm, mass_kg=1.0, cost_usd=1.0)
+    return Motor(
+        id="rms",
+        peak_torque_nm=2.0,
+        torque_constant_nm_per_a=0.03,
+        resistance_ohm=0.07,
+        voltage_v=24.0,
+        continuous_torque_nm=limit_nm,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -20,7 +20,7 @@ def brute_front(values: np.ndarray, feasible: np.ndarray | None = None) -> np.nd
     usable = ~np.isnan(v).any(axis=1)
     if feasible is not None:
         usable &= feasible
-    le = (v[None, :, :] <= v[:, None, :]).all(axis=2)   # [i, j]: row j <= row i
+    le = (v[None, :, :] <= v[:, None, :]).all(axis=2)  # [i, j]: row j <= row i
     lt = (v[None, :, :] < v[:, None, :]).any(axis=2)
     dominated = (le & lt & usable[None, :]).any(axis=1)
     return usable & ~dominated
@@ -31,8 +31,11 @@ def tables(draw, max_rows: int = 40):
     """Small objective tables with many ties, some NaN and a feasibility mask."""
     n = draw(st.integers(0, max_rows))
     k = draw(st.integers(1, 5))
-    values = draw(hnp.arrays(np.float64, (n, k),
-                             elements=st.sampled_from([0.0, 1.0, 2.0, 3.0, -1.5, np.inf])))
+    values = draw(
+        hnp.arrays(
+            np.float64, (n, k), elements=st.sampled_from([0.0, 1.0, 2.0, 3.0, -1.5, np.inf])
+        )
+    )
     nan_rows = draw(hnp.arrays(np.bool_, (n,), elements=st.booleans()))
     values[nan_rows & draw(hnp.arrays(np.bool_, (n,), elements=st.booleans())), 0] = np.nan
     feasible = draw(hnp.arrays(np.bool_, (n,), elements=st.booleans()))
@@ -51,7 +54,7 @@ def test_front_is_exact_and_order_independent(table, rnd):
     usable = ~np.isnan(values).any(axis=1)
     if feasible is not None:
         usable &= feasible
-    assert not np.any(mask & ~usable)   # infeasible and NaN rows never on the front
+    assert not np.any(mask & ~usable)  # infeasible and NaN rows never on the front
     front = values[mask]
     # no front row is dominated by any usable row
     for row in front:
@@ -75,12 +78,12 @@ def test_front_is_exact_and_order_independent(table, rnd):
 @pytest.mark.parametrize("kind", ["ints", "floats", "anti"])
 def test_large_sets_against_brute_force(k, kind):
     rng = np.random.default_rng(k)
-    n = 1500   # more than one block of _MAX_BLOCK rows
+    n = 1500  # more than one block of _MAX_BLOCK rows
     if kind == "ints":
         values = rng.integers(0, 7, (n, k)).astype(float)
     elif kind == "floats":
         values = rng.random((n, k))
-    else:   # two conflicting objectives: a large front
+    else:  # two conflicting objectives: a large front
         x = rng.random(n)
         values = np.column_stack([x, 1 - x + 0.01 * rng.random(n), rng.random((n, k - 2))])
     feasible = rng.random(n) > 0.1
@@ -177,8 +180,9 @@ def test_three_d_boxes_by_hand():
     assert hypervolume([[0, 0, 1], [1, 1, 0]], [2, 2, 2]) == pytest.approx(5.0)
     # three 2x2x1 slabs, one against each face: 3·4 − 3·2 (pairwise overlaps) + 1 (the corner)
     points = [[0, 0, 1], [0, 1, 0], [1, 0, 0]]
-    assert hypervolume(points, [2, 2, 2]) == pytest.approx(inclusion_exclusion(
-        np.array(points, float), np.array([2.0, 2, 2])))
+    assert hypervolume(points, [2, 2, 2]) == pytest.approx(
+        inclusion_exclusion(np.array(points, float), np.array([2.0, 2, 2]))
+    )
     assert hypervolume(points, [2, 2, 2]) == pytest.approx(7.0)
 
 
@@ -192,10 +196,18 @@ def test_points_outside_the_reference_add_nothing():
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.integers(1, 4).flatmap(lambda k: st.tuples(
-    hnp.arrays(np.float64, st.tuples(st.integers(1, 7), st.just(k)),
-               elements=st.integers(0, 5).map(float)),
-    hnp.arrays(np.float64, (k,), elements=st.integers(3, 6).map(float)))))
+@given(
+    st.integers(1, 4).flatmap(
+        lambda k: st.tuples(
+            hnp.arrays(
+                np.float64,
+                st.tuples(st.integers(1, 7), st.just(k)),
+                elements=st.integers(0, 5).map(float),
+            ),
+            hnp.arrays(np.float64, (k,), elements=st.integers(3, 6).map(float)),
+        )
+    )
+)
 def test_hypervolume_matches_inclusion_exclusion(case):
     points, ref = case
     expected = inclusion_exclusion(points, ref)
@@ -204,17 +216,25 @@ def test_hypervolume_matches_inclusion_exclusion(case):
 
 
 @settings(max_examples=100, deadline=None)
-@given(st.integers(2, 4).flatmap(lambda k: st.tuples(
-    hnp.arrays(np.float64, st.tuples(st.integers(1, 12), st.just(k)),
-               elements=st.floats(0, 1, allow_nan=False)),
-    hnp.arrays(np.float64, (k,), elements=st.floats(0, 1, allow_nan=False)))))
+@given(
+    st.integers(2, 4).flatmap(
+        lambda k: st.tuples(
+            hnp.arrays(
+                np.float64,
+                st.tuples(st.integers(1, 12), st.just(k)),
+                elements=st.floats(0, 1, allow_nan=False),
+            ),
+            hnp.arrays(np.float64, (k,), elements=st.floats(0, 1, allow_nan=False)),
+        )
+    )
+)
 def test_hypervolume_is_monotone(case):
     points, extra = case
     ref = np.full(points.shape[1], 1.5)
     before = hypervolume(points, ref)
     after = hypervolume(np.vstack([points, extra]), ref)
     assert after >= before - 1e-12
-    if np.any(np.all(points <= extra, axis=1)):   # a point no better than one present
+    if np.any(np.all(points <= extra, axis=1)):  # a point no better than one present
         assert after == pytest.approx(before, abs=1e-12)
 
 

@@ -21,6 +21,7 @@ DEG = math.pi / 180.0
 @contextmanager
 def hang_guard(limit_s: float = 20.0):
     """Fail with TimeoutError if the block runs past ``limit_s`` seconds (SIGALRM)."""
+
     def _hang(signum, frame):
         raise TimeoutError(f"ran past {limit_s} s")
 
@@ -34,58 +35,64 @@ def hang_guard(limit_s: float = 20.0):
 
 
 # ------------------------------------------------------------ known answers
-@pytest.mark.parametrize("text, unit, expected", [
-    ("0.102 N*m/deg", "N*m/rad", 0.102 / DEG),
-    ("110 g", "kg", 0.110),
-    ("2800 lb", "kg", 2800 * 0.45359237),
-    ("48 km/h", "m/s", 48 / 3.6),
-    ("1190 mN*m", "N*m", 1.19),
-    ("1190 mN m", "N*m", 1.19),                # juxtaposition multiplies
-    ("3 kg*m^2", "kg*m**2", 3.0),
-    ("3 g*cm**2", "kg*m**2", 3e-7),
-    ("1 (N*m)/(A)", "N*m/A", 1.0),
-    ("0.5 V*s/rad", "N*m/A", 0.5),            # K_e in SI equals K_t
-    ("5kg", "kg", 5.0),
-    ("-2.5e-3 s", "s", -2.5e-3),
-    (".5 s", "s", 0.5),
-    ("2 Wh", "J", 7200.0),
-    ("25 %", "percent", 25.0),
-    ("7", "N*m", 7.0),
-    ("120 USD", "USD", 120.0),
-    ("120", "USD", 120.0),
-])
+@pytest.mark.parametrize(
+    "text, unit, expected",
+    [
+        ("0.102 N*m/deg", "N*m/rad", 0.102 / DEG),
+        ("110 g", "kg", 0.110),
+        ("2800 lb", "kg", 2800 * 0.45359237),
+        ("48 km/h", "m/s", 48 / 3.6),
+        ("1190 mN*m", "N*m", 1.19),
+        ("1190 mN m", "N*m", 1.19),  # juxtaposition multiplies
+        ("3 kg*m^2", "kg*m**2", 3.0),
+        ("3 g*cm**2", "kg*m**2", 3e-7),
+        ("1 (N*m)/(A)", "N*m/A", 1.0),
+        ("0.5 V*s/rad", "N*m/A", 0.5),  # K_e in SI equals K_t
+        ("5kg", "kg", 5.0),
+        ("-2.5e-3 s", "s", -2.5e-3),
+        (".5 s", "s", 0.5),
+        ("2 Wh", "J", 7200.0),
+        ("25 %", "percent", 25.0),
+        ("7", "N*m", 7.0),
+        ("120 USD", "USD", 120.0),
+        ("120", "USD", 120.0),
+    ],
+)
 def test_known_conversions(text, unit, expected):
     assert to_si(text, unit, "k") == pytest.approx(expected, rel=1e-12)
 
 
-@pytest.mark.parametrize("text, unit, fragment", [
-    ("5 J", "N*m", "joule is an energy or power unit, not a torque"),
-    ("5 kJ", "N*m", "joule is an energy or power unit"),
-    ("5 cal", "N*m", "calorie is an energy or power unit"),
-    ("5 Wh", "N*m", "watt_hour is an energy or power unit"),
-    ("5 J/deg", "N*m/rad", "joule is an energy or power unit"),
-    ("5 N*m", "J", "newton is a force"),
-    ("500 percent", "USD", "a cost takes no unit but USD"),
-    ("5 EUR", "USD", "a cost takes no unit but USD"),
-    ("5 percent", "rad", "percent is a ratio"),
-    ("5 ppm", "N*m/rad", "ppm is a ratio"),
-    ("1 270 kg", "kg", "expected a unit name, found '2'"),
-    ("1,270 kg", "kg", "unexpected ',270 kg'"),
-    ("9**9 N*m", "N*m", "expected a unit name, found '**'"),
-    ("10**400 N*m", "N*m", "expected a unit name, found '**'"),
-    ("1e400 N*m", "N*m", "value must be finite"),
-    ("5 m**10", "m", "cannot parse quantity"),
-    ("5 m**x", "m", "an exponent must be a whole number from -9 to 9"),
-    ("5 ((((m))))", "m", "parentheses nest more than 3 deep"),
-    ("5 (m", "m", "cannot parse quantity"),
-    ("5 foo", "m", "unknown unit 'foo'"),
-    ("5 m", "kg", "cannot be converted to kg"),
-    ("inf m", "m", "expected a number, then a unit"),
-    ("nan", "m", "expected a number, then a unit"),
-    ("1_000 kg", "kg", "cannot parse quantity"),
-    ("kg", "kg", "expected a number, then a unit"),
-    ("__import__('os') m", "m", "expected a number, then a unit"),
-])
+@pytest.mark.parametrize(
+    "text, unit, fragment",
+    [
+        ("5 J", "N*m", "joule is an energy or power unit, not a torque"),
+        ("5 kJ", "N*m", "joule is an energy or power unit"),
+        ("5 cal", "N*m", "calorie is an energy or power unit"),
+        ("5 Wh", "N*m", "watt_hour is an energy or power unit"),
+        ("5 J/deg", "N*m/rad", "joule is an energy or power unit"),
+        ("5 N*m", "J", "newton is a force"),
+        ("500 percent", "USD", "a cost takes no unit but USD"),
+        ("5 EUR", "USD", "a cost takes no unit but USD"),
+        ("5 percent", "rad", "percent is a ratio"),
+        ("5 ppm", "N*m/rad", "ppm is a ratio"),
+        ("1 270 kg", "kg", "expected a unit name, found '2'"),
+        ("1,270 kg", "kg", "unexpected ',270 kg'"),
+        ("9**9 N*m", "N*m", "expected a unit name, found '**'"),
+        ("10**400 N*m", "N*m", "expected a unit name, found '**'"),
+        ("1e400 N*m", "N*m", "value must be finite"),
+        ("5 m**10", "m", "cannot parse quantity"),
+        ("5 m**x", "m", "an exponent must be a whole number from -9 to 9"),
+        ("5 ((((m))))", "m", "parentheses nest more than 3 deep"),
+        ("5 (m", "m", "cannot parse quantity"),
+        ("5 foo", "m", "unknown unit 'foo'"),
+        ("5 m", "kg", "cannot be converted to kg"),
+        ("inf m", "m", "expected a number, then a unit"),
+        ("nan", "m", "expected a number, then a unit"),
+        ("1_000 kg", "kg", "cannot parse quantity"),
+        ("kg", "kg", "expected a number, then a unit"),
+        ("__import__('os') m", "m", "expected a number, then a unit"),
+    ],
+)
 def test_refused(text, unit, fragment):
     with pytest.raises(InputFileError) as info:
         to_si(text, unit, "file.yaml: k")
@@ -121,16 +128,36 @@ def test_any_text_is_a_number_or_one_input_error(text):
     assert math.isfinite(out)
 
 
-_UNITS = [("N*m", "N*m"), ("mN*m", "N*m"), ("kN*m", "N*m"), ("lbf*ft", "N*m"),
-          ("N*m/deg", "N*m/rad"), ("N*m/rad", "N*m/rad"), ("g", "kg"), ("lb", "kg"),
-          ("mA", "A"), ("kohm", "ohm"), ("mV", "V"), ("ms", "s"), ("min", "s"),
-          ("km/h", "m/s"), ("mph", "m/s"), ("deg", "rad"), ("g*cm**2", "kg*m**2"),
-          ("kWh", "J"), ("mm", "m"), ("in", "m")]
+_UNITS = [
+    ("N*m", "N*m"),
+    ("mN*m", "N*m"),
+    ("kN*m", "N*m"),
+    ("lbf*ft", "N*m"),
+    ("N*m/deg", "N*m/rad"),
+    ("N*m/rad", "N*m/rad"),
+    ("g", "kg"),
+    ("lb", "kg"),
+    ("mA", "A"),
+    ("kohm", "ohm"),
+    ("mV", "V"),
+    ("ms", "s"),
+    ("min", "s"),
+    ("km/h", "m/s"),
+    ("mph", "m/s"),
+    ("deg", "rad"),
+    ("g*cm**2", "kg*m**2"),
+    ("kWh", "J"),
+    ("mm", "m"),
+    ("in", "m"),
+]
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False),
-       st.sampled_from(_UNITS), st.sampled_from(["", " ", "  "]))
+@given(
+    st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False),
+    st.sampled_from(_UNITS),
+    st.sampled_from(["", " ", "  "]),
+)
 def test_well_formed_quantities_convert_as_pint_does(number, units, space):
     unit, target = units
     expected = registry().Quantity(number, unit).to(target).magnitude
@@ -153,10 +180,18 @@ def test_curve_message_prints_a_plain_number():
     from sbwopt.components import MRBrake
 
     with pytest.raises(ValidationError) as info:
-        MRBrake(id="b", coil_resistance_ohm=1, max_current_a=0.5, mass_kg=1, cost_usd=1,
-                curve={"current_a": np.array([0.0, np.nan]), "torque_nm": np.array([0.0, 1.0])})
-    assert describe_validation_error(info.value) == \
-        "curve.current_a[1] must be a finite number, got nan"
+        MRBrake(
+            id="b",
+            coil_resistance_ohm=1,
+            max_current_a=0.5,
+            mass_kg=1,
+            cost_usd=1,
+            curve={"current_a": np.array([0.0, np.nan]), "torque_nm": np.array([0.0, 1.0])},
+        )
+    assert (
+        describe_validation_error(info.value)
+        == "curve.current_a[1] must be a finite number, got nan"
+    )
 
 
 def test_excerpt_is_short_and_plain():

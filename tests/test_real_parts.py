@@ -28,19 +28,41 @@ OZ_IN = 0.00706155  # N·m per oz-in
 
 #: motors whose mass the datasheets do not give (the catalogue estimates it)
 MASS_ESTIMATED = {
-    "maxon-651607", "maxon-651609", "maxon-651606", "maxon-651608", "maxon-397798",
-    "maxon-323772", "maxon-244879", "faulhaber-4221G018BXTH", "faulhaber-4221G024BXTH",
-    "faulhaber-4221G048BXTH", "magmotor-C33-E-300FX", "magmotor-C33-D-400FX",
+    "maxon-651607",
+    "maxon-651609",
+    "maxon-651606",
+    "maxon-651608",
+    "maxon-397798",
+    "maxon-323772",
+    "maxon-244879",
+    "faulhaber-4221G018BXTH",
+    "faulhaber-4221G024BXTH",
+    "faulhaber-4221G048BXTH",
+    "magmotor-C33-E-300FX",
+    "magmotor-C33-D-400FX",
     "magmotor-C40-A-400FX",
 }
 #: motors with values seen only second-hand (a secondary transcription of the datasheet)
-SECOND_HAND = {"maxon-323772", "maxon-244879", "faulhaber-4221G018BXTH",
-               "faulhaber-4221G024BXTH", "faulhaber-4221G048BXTH", "tmotor-AK80-6-output"}
+SECOND_HAND = {
+    "maxon-323772",
+    "maxon-244879",
+    "faulhaber-4221G018BXTH",
+    "faulhaber-4221G024BXTH",
+    "faulhaber-4221G048BXTH",
+    "tmotor-AK80-6-output",
+}
 #: speed constants K_v (rpm/V) of the datasheets, for the K_e check
 SPEED_CONSTANT_RPM_PER_V = {
-    "maxon-651607": 324, "maxon-651609": 265, "maxon-651606": 171, "maxon-651608": 121,
-    "maxon-397798": 135, "maxon-323772": 135, "maxon-244879": 44.0,
-    "faulhaber-4221G018BXTH": 320, "faulhaber-4221G024BXTH": 253, "faulhaber-4221G048BXTH": 127,
+    "maxon-651607": 324,
+    "maxon-651609": 265,
+    "maxon-651606": 171,
+    "maxon-651608": 121,
+    "maxon-397798": 135,
+    "maxon-323772": 135,
+    "maxon-244879": 44.0,
+    "faulhaber-4221G018BXTH": 320,
+    "faulhaber-4221G024BXTH": 253,
+    "faulhaber-4221G048BXTH": 127,
 }
 
 
@@ -73,8 +95,9 @@ def test_every_entry_has_a_source_notes_and_says_its_cost_is_an_estimate(real):
         assert "estimate" in part.notes, part.id
         assert part.cost_usd > 0, part.id
     for part in [*real.motors.values(), *real.brakes.values()]:
-        assert "cost_usd is an estimate" in part.notes or "cost is an estimate" in part.notes, \
+        assert "cost_usd is an estimate" in part.notes or "cost is an estimate" in part.notes, (
             part.id
+        )
         assert "http" in part.source, part.id
 
 
@@ -97,12 +120,20 @@ def test_spot_checks_against_parts_data(real):
     assert ec90.rotor_inertia_kg_m2 == 3.06e-4
 
     ec45 = real.motor("maxon-651609")
-    assert (ec45.peak_torque_nm, ec45.torque_constant_nm_per_a, ec45.resistance_ohm,
-            ec45.voltage_v) == (0.918, 0.036, 0.942, 24)
+    assert (
+        ec45.peak_torque_nm,
+        ec45.torque_constant_nm_per_a,
+        ec45.resistance_ohm,
+        ec45.voltage_v,
+    ) == (0.918, 0.036, 0.942, 24)
 
     fh = real.motor("faulhaber-4221G048BXTH")
-    assert (fh.torque_constant_nm_per_a, fh.resistance_ohm, fh.length_mm, fh.diameter_mm) == \
-        (0.0752, 2.6, 21, 42)
+    assert (fh.torque_constant_nm_per_a, fh.resistance_ohm, fh.length_mm, fh.diameter_mm) == (
+        0.0752,
+        2.6,
+        21,
+        42,
+    )
 
     gba = real.brake("maxcess-GBA-24V")
     assert (gba.coil_resistance_ohm, gba.max_current_a, gba.mass_kg) == (20.8, 0.67, 5)
@@ -121,7 +152,7 @@ def test_geared_actuator_is_reflected_to_the_output(real):
     assert ak.torque_constant_nm_per_a == pytest.approx(ratio * 0.091)
     assert ak.back_emf_v_s_per_rad == pytest.approx(ratio * 0.0909, rel=1e-3)
     assert ak.rotor_inertia_kg_m2 == pytest.approx(ratio**2 * 6.0719e-5, rel=1e-3)
-    assert ak.resistance_ohm == 0.170                      # unchanged by the gear
+    assert ak.resistance_ohm == 0.170  # unchanged by the gear
     assert (ak.peak_torque_nm, ak.continuous_torque_nm, ak.mass_kg) == (12, 6, 0.485)
     assert "OUTPUT" in ak.notes
 
@@ -132,8 +163,11 @@ def test_derived_values(real):
         m = real.motor(mid)
         assert m.resistance_ohm == pytest.approx((m.torque_constant_nm_per_a / km) ** 2, rel=1e-3)
     # Magmotor: oz-in/A -> N·m/A
-    for mid, oz_in_per_a in (("magmotor-C33-E-300FX", 18.0), ("magmotor-C33-D-400FX", 19.1),
-                             ("magmotor-C40-A-400FX", 31.8)):
+    for mid, oz_in_per_a in (
+        ("magmotor-C33-E-300FX", 18.0),
+        ("magmotor-C33-D-400FX", 19.1),
+        ("magmotor-C40-A-400FX", 31.8),
+    ):
         m = real.motor(mid)
         assert m.torque_constant_nm_per_a == pytest.approx(oz_in_per_a * OZ_IN, rel=2e-3)
     # K_e = 60/(2π·K_v)
@@ -150,7 +184,7 @@ def test_stall_torque_is_kt_times_stall_current(real):
     """For every motor with a voltage, the stall (peak) torque is K_t·V/R within 1 %."""
     checked = 0
     for mid, m in real.motors.items():
-        if m.voltage_v is None or mid == "tmotor-AK80-6-output":   # AK80-6: drive-limited peak
+        if m.voltage_v is None or mid == "tmotor-AK80-6-output":  # AK80-6: drive-limited peak
             continue
         stall = m.torque_constant_nm_per_a * m.voltage_v / m.resistance_ohm
         assert m.peak_torque_nm == pytest.approx(stall, rel=0.01), mid
@@ -166,8 +200,15 @@ def test_estimated_costs_are_consistent(real):
     assert brakes["venkinto-PB-003"] < brakes["venkinto-PB-006"] < brakes["venkinto-PB-015"]
     assert brakes["maxcess-GBA-24V"] < brakes["maxcess-GBB-24V"] < brakes["maxcess-GBC-24V"]
     springs = sorted(real.springs.values(), key=lambda s: s.rate_nm_per_rad)
-    assert [round(s.rate_nm_per_deg, 3) for s in springs] == \
-        [0.05, 0.08, 0.10, 0.13, 0.16, 0.20, 0.25]
+    assert [round(s.rate_nm_per_deg, 3) for s in springs] == [
+        0.05,
+        0.08,
+        0.10,
+        0.13,
+        0.16,
+        0.20,
+        0.25,
+    ]
     for a, b in zip(springs, springs[1:], strict=False):
         assert a.mass_kg < b.mass_kg and a.cost_usd <= b.cost_usd
 
@@ -175,9 +216,15 @@ def test_estimated_costs_are_consistent(real):
 #: the real motors whose continuous rating rules them out of the study with every spring and
 #: brake (the bound below): the small flat BLDCs and the Pittman servos
 EXCLUDED_BY_THE_BOUND = {
-    "maxon-651606", "maxon-651607", "maxon-651608", "maxon-651609",
-    "faulhaber-4221G018BXTH", "faulhaber-4221G024BXTH", "faulhaber-4221G048BXTH",
-    "pittman-14204S004", "pittman-14203S010",
+    "maxon-651606",
+    "maxon-651607",
+    "maxon-651608",
+    "maxon-651609",
+    "faulhaber-4221G018BXTH",
+    "faulhaber-4221G024BXTH",
+    "faulhaber-4221G048BXTH",
+    "pittman-14204S004",
+    "pittman-14203S010",
 }
 THESIS_MOTORS = {"BN34-25EN-01LH", "BN34-35EN-01LH", "BN34-45EN-01LH"}
 
@@ -222,8 +269,12 @@ def bound_study():
     cat = study.catalog
     springs = [None, *cat.springs.values()]
     brakes = [None, *cat.brakes.values()]
-    residual = np.array([[[_passive_residual_rms(tr, sp, br) for tr in study.traces]
-                          for br in brakes] for sp in springs])      # (spring, brake, trace)
+    residual = np.array(
+        [
+            [[_passive_residual_rms(tr, sp, br) for tr in study.traces] for br in brakes]
+            for sp in springs
+        ]
+    )  # (spring, brake, trace)
     return study, residual, springs, brakes
 
 
@@ -245,11 +296,12 @@ def test_the_bound_tells_which_motors_cannot_meet_the_study_constraint(bound_stu
     study, residual, _, _ = bound_study
     assert set(study.problem_weights) == {1.0}
     pi_max = study.constraints["pi_nm2"].max
-    least = {mid: _pi_bound(residual, m).min()
-             for mid, m in load_catalog(MOTORS_CSV).motors.items()}
+    least = {
+        mid: _pi_bound(residual, m).min() for mid, m in load_catalog(MOTORS_CSV).motors.items()
+    }
     assert {mid for mid, b in least.items() if b > pi_max} == EXCLUDED_BY_THE_BOUND
     assert least["maxon-397798"] == pytest.approx(0.00396, abs=5e-5)
-    assert least["pittman-14204S004"] == pytest.approx(0.0298, abs=5e-4)   # the nearest excluded
+    assert least["pittman-14204S004"] == pytest.approx(0.0298, abs=5e-4)  # the nearest excluded
 
 
 @pytest.mark.parametrize("mid", sorted(EXCLUDED_BY_THE_BOUND))

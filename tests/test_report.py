@@ -51,48 +51,86 @@ def _summary(df: pd.DataFrame, objectives, name: str, thesis: bool = True) -> di
         if did in ids:
             k = ids.index(did)
             eps = float(np.min(np.max((vals[front] - vals[k]) / span, axis=1)))
-            entries.append({"label": c.label, "short": c.short, "design_id": did,
-                            "in_space": True, "on_front": bool(front[k]),
-                            "feasible": bool(feas[k]),
-                            "dominated_by": [ids[j] for j in np.flatnonzero(dom[:, k] & front)],
-                            "epsilon_to_front": eps})
+            entries.append(
+                {
+                    "label": c.label,
+                    "short": c.short,
+                    "design_id": did,
+                    "in_space": True,
+                    "on_front": bool(front[k]),
+                    "feasible": bool(feas[k]),
+                    "dominated_by": [ids[j] for j in np.flatnonzero(dom[:, k] & front)],
+                    "epsilon_to_front": eps,
+                }
+            )
         else:
-            entries.append({"label": c.label, "short": c.short, "design_id": "",
-                            "in_space": False, "on_front": False, "feasible": False,
-                            "dominated_by": [], "epsilon_to_front": None})
+            entries.append(
+                {
+                    "label": c.label,
+                    "short": c.short,
+                    "design_id": "",
+                    "in_space": False,
+                    "on_front": False,
+                    "feasible": False,
+                    "dominated_by": [],
+                    "epsilon_to_front": None,
+                }
+            )
     chosen = "spring-0.102+LORD-RD-2069-01+BN34-45EN-01LH"
-    return {"study": {"name": name, "file": "studies/thesis.yaml"}, "objectives": objectives,
-            "constraints": {"pi_nm2": {"max": 5.0}},
-            "allocation": {"strategy": "heuristic", "pi_max_nm2": None},
-            "counts": {"designs": len(df), "evaluated_this_run": len(df), "resumed": 0,
-                       "feasible": int(feas.sum()), "pareto": int(front.sum())},
-            "timings_s": {"evaluate": 0.5, "front": 0.01}, "front": df.loc[front, "design_id"]
-            .tolist(), "thesis_designs": entries, "solver_statuses": {"ok": 3 * len(df)},
-            "chosen_design": chosen}
+    return {
+        "study": {"name": name, "file": "studies/thesis.yaml"},
+        "objectives": objectives,
+        "constraints": {"pi_nm2": {"max": 5.0}},
+        "allocation": {"strategy": "heuristic", "pi_max_nm2": None},
+        "counts": {
+            "designs": len(df),
+            "evaluated_this_run": len(df),
+            "resumed": 0,
+            "feasible": int(feas.sum()),
+            "pareto": int(front.sum()),
+        },
+        "timings_s": {"evaluate": 0.5, "front": 0.01},
+        "front": df.loc[front, "design_id"].tolist(),
+        "thesis_designs": entries,
+        "solver_statuses": {"ok": 3 * len(df)},
+        "chosen_design": chosen,
+    }
 
 
 @pytest.fixture(scope="module")
 def study():
     """The thesis designs plus two more, heuristic on two thesis runs, plus random rows."""
     cat = load_catalogs(ROOT / "catalogs" / "thesis.yaml")
-    traces = [load_trace(ROOT / "problems" / "thesis" / f) for f in
-              ("iso3888-1_48kph_run1.csv", "highway-lane-change_97kph_run1.csv")]
+    traces = [
+        load_trace(ROOT / "problems" / "thesis" / f)
+        for f in ("iso3888-1_48kph_run1.csv", "highway-lane-change_97kph_run1.csv")
+    ]
     part = {**cat.springs, **cat.brakes, **cat.motors}
     combos = [(c.spring_id, c.brake_id, c.motor_id) for c in THESIS_CONFIGURATIONS]
-    combos += [("spring-0.102", None, "BN34-45EN-01LH"),
-               ("spring-0.102", "LORD-RD-2069-01", "BN34-45EN-01LH")]
+    combos += [
+        ("spring-0.102", None, "BN34-45EN-01LH"),
+        ("spring-0.102", "LORD-RD-2069-01", "BN34-45EN-01LH"),
+    ]
     rows, results = [], {}
     for i, (s, b, m) in enumerate(combos):
         d = Design(spring=part.get(s), brake=part.get(b), motor=part.get(m))
         res = [allocate_heuristic(d, tr) for tr in traces]
         results[d.design_id] = res
-        rows.append({"design_index": i, "design_id": d.design_id, "spring_id": s or "",
-                     "brake_id": b or "", "motor_id": m or "",
-                     "spring_rate_nm_per_rad": d.spring_rate_nm_per_rad,
-                     **aggregate_metrics([r.metrics for r in res]).to_dict(),
-                     "rated": all(r.feasible for r in res), "pi_budget_met": None,
-                     "status": "ok", "violations": " | ".join(v for r in res
-                                                             for v in r.violations)})
+        rows.append(
+            {
+                "design_index": i,
+                "design_id": d.design_id,
+                "spring_id": s or "",
+                "brake_id": b or "",
+                "motor_id": m or "",
+                "spring_rate_nm_per_rad": d.spring_rate_nm_per_rad,
+                **aggregate_metrics([r.metrics for r in res]).to_dict(),
+                "rated": all(r.feasible for r in res),
+                "pi_budget_met": None,
+                "status": "ok",
+                "violations": " | ".join(v for r in res for v in r.violations),
+            }
+        )
     rng = np.random.default_rng(7)
     n = 30
     rand = pd.DataFrame({name: rng.lognormal(2.0, 1.5, n) for name in METRIC_NAMES})
@@ -116,14 +154,14 @@ def study():
     return df, results
 
 
-def _report(tmp_path, study, objectives=OBJECTIVES, thesis=True, chosen=True,
-            name="thesis <&> study", **kw) -> tuple[ReportFiles, dict, pd.DataFrame]:
+def _report(
+    tmp_path, study, objectives=OBJECTIVES, thesis=True, chosen=True, name="thesis <&> study", **kw
+) -> tuple[ReportFiles, dict, pd.DataFrame]:
     df, results = study
     df = df.copy()
     summary = _summary(df, list(objectives), name, thesis)
     res = results[summary["chosen_design"]] if chosen else []
-    files = build_report(tmp_path, df, summary, res, objectives, dpi=DPI,
-                         **kw)
+    files = build_report(tmp_path, df, summary, res, objectives, dpi=DPI, **kw)
     return files, summary, df
 
 
@@ -148,8 +186,12 @@ def full(tmp_path_factory, study):
 def test_files_written(full):
     out, files, _, _ = full
     assert files.html == out / "report.html"
-    assert {p.name for p in files.pngs} == {"pareto_pairs.png", "energy_bars.png",
-                                            "torque_time.png", "torque_rate.png"}
+    assert {p.name for p in files.pngs} == {
+        "pareto_pairs.png",
+        "energy_bars.png",
+        "torque_time.png",
+        "torque_rate.png",
+    }
     assert files.paths[-1] == files.html
     for p in files.paths:
         assert p.is_file() and p.parent == out
@@ -211,9 +253,14 @@ def test_no_temporary_files_left(full):
 
 
 # ----------------------------------------------------------------------------- variants
-@pytest.mark.parametrize("objectives", [["energy_j"], ["cost_usd", "pi_nm2"],
-                                        ["cost_usd", "mass_kg", "energy_j", "pi_nm2",
-                                         "peak_motor_torque_nm"]])
+@pytest.mark.parametrize(
+    "objectives",
+    [
+        ["energy_j"],
+        ["cost_usd", "pi_nm2"],
+        ["cost_usd", "mass_kg", "energy_j", "pi_nm2", "peak_motor_torque_nm"],
+    ],
+)
 def test_objective_counts(tmp_path, study, objectives):
     files, summary, _ = _report(tmp_path, study, objectives, chosen=False, max_front_rows=3)
     _png_size(files.pareto_pairs.read_bytes())
@@ -280,8 +327,7 @@ def test_axis_scale():
 
 
 def test_configuration_kind():
-    kinds = plots.configuration_kind(["s", "", "s", None], ["", "b", "b", ""],
-                                     ["m", "m", "", ""])
+    kinds = plots.configuration_kind(["s", "", "s", None], ["", "b", "b", ""], ["m", "m", "", ""])
     assert kinds.tolist() == ["S+M", "B+M", "S+B", ""]
 
 
@@ -291,7 +337,9 @@ def test_formatting():
     assert fmt_number(251.0) == "251"
     assert fmt_number(None) == "–" and fmt_number(float("nan")) == "–"
     assert fmt_number(True) == "yes" and fmt_number(71960) == "71,960"
-    assert design_id_html("a<b+c") == '<span class="np">a&lt;b</span>+<wbr><span class="np">c</span>'
+    assert (
+        design_id_html("a<b+c") == '<span class="np">a&lt;b</span>+<wbr><span class="np">c</span>'
+    )
 
 
 def test_report_filenames_match_fields():
@@ -301,8 +349,10 @@ def test_report_filenames_match_fields():
 def test_no_feasible_design(tmp_path, study):
     df, _ = study
     df = df.assign(feasible=False, pareto=False)
-    summary = {"study": {"name": "impossible"}, "counts": {"designs": len(df), "feasible": 0,
-                                                           "pareto": 0}}
+    summary = {
+        "study": {"name": "impossible"},
+        "counts": {"designs": len(df), "feasible": 0, "pareto": 0},
+    }
     files = build_report(tmp_path, df, summary, [], ["cost_usd", "energy_j"], dpi=DPI)
     text = files.html.read_text(encoding="utf-8")
     assert "No feasible design: the front is empty." in text

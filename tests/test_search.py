@@ -20,8 +20,9 @@ def _trace(path: Path, k: float = 5.0, n: int = 200) -> None:
     theta = 0.4 * np.sin(2 * np.pi * 0.5 * t)
     omega = 0.4 * 2 * np.pi * 0.5 * np.cos(2 * np.pi * 0.5 * t)
     tau = k * theta
-    pd.DataFrame({"time_s": t, "steer_angle_rad": theta, "steer_rate_rad_s": omega,
-                  "torque_nm": tau}).to_csv(path, index=False)
+    pd.DataFrame(
+        {"time_s": t, "steer_angle_rad": theta, "steer_rate_rad_s": omega, "torque_nm": tau}
+    ).to_csv(path, index=False)
 
 
 HAND_CATALOG = """
@@ -41,10 +42,12 @@ def hand_study(tmp_path):
     _trace(tmp_path / "p" / "run1.csv")
     (tmp_path / "cat.yaml").write_text(HAND_CATALOG)
     study = tmp_path / "study.yaml"
-    study.write_text("name: hand\nproblems: [p/*.csv]\ncatalogs: [cat.yaml]\n"
-                     "design_space: {springs: all, brakes: none, motors: all}\n"
-                     "allocation: {strategy: heuristic}\n"
-                     "objectives: [cost_usd, energy_j, pi_nm2]\n")
+    study.write_text(
+        "name: hand\nproblems: [p/*.csv]\ncatalogs: [cat.yaml]\n"
+        "design_space: {springs: all, brakes: none, motors: all}\n"
+        "allocation: {strategy: heuristic}\n"
+        "objectives: [cost_usd, energy_j, pi_nm2]\n"
+    )
     return study
 
 
@@ -63,8 +66,15 @@ def test_exhaustive_front_by_hand(hand_study, tmp_path):
     files = {p.name for p in (tmp_path / "o").iterdir()}
     assert {"designs.csv", "pareto.csv", "summary.json", "evaluations.jsonl"} <= files
     head = (tmp_path / "o" / "designs.csv").read_text().splitlines()[0].split(",")
-    assert head[:7] == ["design_id", "spring_id", "brake_id", "motor_id",
-                        "spring_rate_nm_per_rad", "feasible", "pareto"]
+    assert head[:7] == [
+        "design_id",
+        "spring_id",
+        "brake_id",
+        "motor_id",
+        "spring_rate_nm_per_rad",
+        "feasible",
+        "pareto",
+    ]
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["counts"]["pareto"] == 3 and summary["counts"]["designs"] == 7
 
@@ -101,8 +111,9 @@ def test_resume_after_a_kill_gives_identical_files(hand_study, tmp_path):
 def test_changed_study_starts_over(hand_study, tmp_path):
     out = tmp_path / "o"
     run_study(load_study(hand_study), out_dir=out, workers=1, report=False)
-    hand_study.write_text(hand_study.read_text().replace("[cost_usd, energy_j, pi_nm2]",
-                                                         "[cost_usd, pi_nm2]"))
+    hand_study.write_text(
+        hand_study.read_text().replace("[cost_usd, energy_j, pi_nm2]", "[cost_usd, pi_nm2]")
+    )
     res = run_study(load_study(hand_study), out_dir=out, workers=1, report=False)
     assert res.summary["counts"]["resumed"] == 0
     assert (out / "evaluations.jsonl.stale").exists()
@@ -125,9 +136,16 @@ def test_local_processes_and_dask_equal_inline(hand_study, tmp_path):
     study = load_study(hand_study)
     inline = run_study(study, out_dir=tmp_path / "a", workers=1, report=False)
     procs = run_study(study, out_dir=tmp_path / "b", workers=2, report=False)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         dask = run_study(study, out_dir=tmp_path / "c", scheduler=client, report=False)
     ref = (tmp_path / "a" / "designs.csv").read_bytes()
     assert (tmp_path / "b" / "designs.csv").read_bytes() == ref
@@ -145,8 +163,9 @@ def test_epsilon_indicator_by_hand():
 
 
 def test_pareto_cli(hand_study, tmp_path, capsys):
-    code = main(["pareto", str(hand_study), "--out", str(tmp_path / "o"), "--workers", "1",
-                 "--no-report"])
+    code = main(
+        ["pareto", str(hand_study), "--out", str(tmp_path / "o"), "--workers", "1", "--no-report"]
+    )
     out, err = capsys.readouterr()
     assert code == 0, err
     assert "hand: 7 designs" in out and "3 on the front" in out
@@ -157,8 +176,9 @@ def test_pareto_cli(hand_study, tmp_path, capsys):
 
 
 def test_thesis_study_places_the_thesis_designs(root, tmp_path):
-    res = run_study(load_study(root / "studies/thesis.yaml"), out_dir=tmp_path / "t", workers=1,
-                    report=False)
+    res = run_study(
+        load_study(root / "studies/thesis.yaml"), out_dir=tmp_path / "t", workers=1, report=False
+    )
     placed = {d["short"]: d for d in res.summary["thesis_designs"]}
     assert len(placed) == 7 and all(d["in_space"] for d in placed.values())
     assert placed["S"]["on_front"]
@@ -177,8 +197,9 @@ def test_thesis_study_places_the_thesis_designs(root, tmp_path):
 
 def test_optuna_search_resumes_and_compares_with_the_exact_front(hand_study, tmp_path):
     pytest.importorskip("optuna")
-    hand_study.write_text(hand_study.read_text()
-                          + "search: {method: optuna, trials: 12, seed: 3, sampler: random}\n")
+    hand_study.write_text(
+        hand_study.read_text() + "search: {method: optuna, trials: 12, seed: 3, sampler: random}\n"
+    )
     study = load_study(hand_study)
     out = tmp_path / "o"
     res = run_study(study, out_dir=out, workers=1, report=False)
@@ -206,8 +227,18 @@ def test_a_real_kill_mid_run_resumes_to_the_same_files(root, tmp_path):
     clean = tmp_path / "clean"
     run_study(load_study(study), out_dir=clean, workers=1, report=False)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "sbwopt", "pareto", str(study), "--out", str(out),
-           "--workers", "1", "--no-report"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sbwopt",
+        "pareto",
+        str(study),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-report",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     journal = out / "evaluations.jsonl"
     deadline = time.monotonic() + 60
@@ -234,8 +265,9 @@ def test_objectives_compare_at_solver_precision():
     assert r[3, 0] == 123456789000.0 and r[3, 1] == -2.5
 
 
-def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(root, tmp_path,
-                                                                            capsys, hand_study):
+def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(
+    root, tmp_path, capsys, hand_study
+):
     from sbwopt.commands.pareto import thesis_power_flow
 
     out = tmp_path / "t"
@@ -244,7 +276,9 @@ def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(root
     summary = json.loads((out / "summary.json").read_text())
     line = summary["thesis_power_flow"]
     # every energy ratio, on-time and PI of the calibrated set is within its tolerance
-    assert line.startswith("15 of 15 quantities within tolerance.") and "Not reproduced" not in line
+    assert (
+        line.startswith("15 of 15 quantities within tolerance.") and "Not reproduced" not in line
+    )
     assert f"power flow against the thesis: {line}" in printed
     assert "Power flow of these problems against the thesis" in (out / "report.html").read_text()
     # a study on other problems says nothing about the thesis's power flow

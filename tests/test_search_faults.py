@@ -46,8 +46,9 @@ def _trace(path: Path, k: float = 4.0, n: int = 200) -> None:
     t = np.arange(n) * 0.01
     theta = 0.4 * np.sin(2 * np.pi * 0.5 * t)
     omega = 0.4 * 2 * np.pi * 0.5 * np.cos(2 * np.pi * 0.5 * t)
-    pd.DataFrame({"time_s": t, "steer_angle_rad": theta, "steer_rate_rad_s": omega,
-                  "torque_nm": k * theta}).to_csv(path, index=False)
+    pd.DataFrame(
+        {"time_s": t, "steer_angle_rad": theta, "steer_rate_rad_s": omega, "torque_nm": k * theta}
+    ).to_csv(path, index=False)
 
 
 def _study(folder: Path, catalog: str = CATALOG, extra: str = "", k: float = 4.0) -> Path:
@@ -56,10 +57,12 @@ def _study(folder: Path, catalog: str = CATALOG, extra: str = "", k: float = 4.0
     _trace(folder / "p" / "run1.csv", k=k)
     (folder / "cat.yaml").write_text(catalog)
     study = folder / "study.yaml"
-    study.write_text("name: hand\nproblems: [p/*.csv]\ncatalogs: [cat.yaml]\n"
-                     "design_space: {springs: all, brakes: none, motors: all}\n"
-                     "allocation: {strategy: heuristic}\n"
-                     "objectives: [cost_usd, energy_j, pi_nm2]\n" + extra)
+    study.write_text(
+        "name: hand\nproblems: [p/*.csv]\ncatalogs: [cat.yaml]\n"
+        "design_space: {springs: all, brakes: none, motors: all}\n"
+        "allocation: {strategy: heuristic}\n"
+        "objectives: [cost_usd, energy_j, pi_nm2]\n" + extra
+    )
     return study
 
 
@@ -73,8 +76,14 @@ def _same_designs(a: Path, b: Path) -> None:
     assert list(da["design_id"]) == list(db["design_id"])
     for col in da.columns:
         if da[col].dtype.kind in "fi":
-            np.testing.assert_allclose(da[col].to_numpy(float), db[col].to_numpy(float),
-                                       rtol=1e-12, atol=0, equal_nan=True, err_msg=col)
+            np.testing.assert_allclose(
+                da[col].to_numpy(float),
+                db[col].to_numpy(float),
+                rtol=1e-12,
+                atol=0,
+                equal_nan=True,
+                err_msg=col,
+            )
         else:
             assert list(da[col]) == list(db[col]), col
 
@@ -85,20 +94,24 @@ def _pareto(study: Path, out: Path, *more: str) -> list[str]:
 
 # --------------------------------------------------------------- one folder, one run
 def test_a_second_study_in_a_busy_folder_is_refused_and_reruns_equal_clean_runs(
-        tmp_path, guarded_cli):
+    tmp_path, guarded_cli
+):
     from filelock import FileLock
 
     study_a = _study(tmp_path / "a")
     # study B: motor m with another resistance and price
-    study_b = _study(tmp_path / "b", CATALOG.replace("resistance_ohm: 0.1", "resistance_ohm: 0.4")
-                     .replace("cost_usd: 100.0", "cost_usd: 60.0"))
+    study_b = _study(
+        tmp_path / "b",
+        CATALOG.replace("resistance_ohm: 0.1", "resistance_ohm: 0.4").replace(
+            "cost_usd: 100.0", "cost_usd: 60.0"
+        ),
+    )
     shared = tmp_path / "shared"
     shared.mkdir()
     # study A is running in the folder: it holds the folder's lock
     with FileLock(str(shared / LOCK_NAME), timeout=0):
         res = guarded_cli(_pareto(study_b, shared, "--workers", "1"))
-        res.assert_one_line_error("another search is running in this output folder",
-                                  str(shared))
+        res.assert_one_line_error("another search is running in this output folder", str(shared))
     assert not (shared / "designs.csv").exists() and not (shared / "evaluations.jsonl").exists()
     # A finishes; then B runs in the same folder: its results are those of a clean run of B
     assert guarded_cli(_pareto(study_a, shared, "--workers", "1")).status == 0
@@ -122,14 +135,25 @@ def _wait_for_groups(journal: Path, proc=None, n: int = 2, limit_s: float = 60) 
 
 def test_a_running_search_holds_its_folder_until_it_is_killed(root, tmp_path, guarded_cli):
     shared = tmp_path / "shared"
-    cmd = [sys.executable, "-m", "sbwopt", "pareto", str(root / "studies/real-parts.yaml"),
-           "--out", str(shared), "--workers", "1", "--no-report"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sbwopt",
+        "pareto",
+        str(root / "studies/real-parts.yaml"),
+        "--out",
+        str(shared),
+        "--workers",
+        "1",
+        "--no-report",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         _wait_for_groups(shared / "evaluations.jsonl", proc)
         study_b = _study(tmp_path / "b")
         guarded_cli(_pareto(study_b, shared, "--workers", "1")).assert_one_line_error(
-            "another search is running in this output folder")
+            "another search is running in this output folder"
+        )
     finally:
         proc.kill()
         proc.wait()
@@ -143,12 +167,12 @@ def test_a_running_search_holds_its_folder_until_it_is_killed(root, tmp_path, gu
 def test_the_journal_writes_through_one_handle(tmp_path):
     path = tmp_path / "evaluations.jsonl"
     with Journal(path, "study-a") as a:
-        os.replace(path, tmp_path / "moved.jsonl")   # the file replaced under a running search
+        os.replace(path, tmp_path / "moved.jsonl")  # the file replaced under a running search
         with Journal(path, "study-b") as b:
             a.append("g", [{"design_index": 0}])
             assert not b.done("g")
     with Journal(path, "study-b") as again:
-        assert not again.done("g")   # a's record went to a's own file, not to b's journal
+        assert not again.done("g")  # a's record went to a's own file, not to b's journal
     with Journal(tmp_path / "moved.jsonl", "study-a") as moved:
         assert moved.done("g")
 
@@ -163,8 +187,9 @@ def _break_rows(journal: Path, change) -> None:
 
 
 def _nan_rated(rows):
-    return [{**r, **{k: float("nan") for k in r if k.endswith(("_j", "_nm2", "_nm"))}}
-            for r in rows]
+    return [
+        {**r, **{k: float("nan") for k in r if k.endswith(("_j", "_nm2", "_nm"))}} for r in rows
+    ]
 
 
 def _missing_key(rows):
@@ -179,11 +204,27 @@ def _string_metric(rows):
     return [{**r, "pi_nm2": "0"} for r in rows]
 
 
-@pytest.mark.parametrize("change", [_nan_rated, _missing_key, _wrong_id, _string_metric,
-                                    lambda rows: rows[:-1], lambda rows: {"x": 1},
-                                    lambda rows: [[1, 2]] * len(rows)],
-                         ids=["nan-rated", "missing-key", "wrong-id", "string-metric",
-                              "short-group", "not-a-list", "not-records"])
+@pytest.mark.parametrize(
+    "change",
+    [
+        _nan_rated,
+        _missing_key,
+        _wrong_id,
+        _string_metric,
+        lambda rows: rows[:-1],
+        lambda rows: {"x": 1},
+        lambda rows: [[1, 2]] * len(rows),
+    ],
+    ids=[
+        "nan-rated",
+        "missing-key",
+        "wrong-id",
+        "string-metric",
+        "short-group",
+        "not-a-list",
+        "not-records",
+    ],
+)
 def test_a_malformed_journal_group_is_evaluated_again(tmp_path, guarded_cli, change):
     study = _study(tmp_path / "s")
     out = tmp_path / "o"
@@ -195,8 +236,9 @@ def test_a_malformed_journal_group_is_evaluated_again(tmp_path, guarded_cli, cha
     (out / "designs.csv").unlink()
     res = guarded_cli(_pareto(study, out, "--workers", "1"))
     assert res.status == 0, res.err
-    assert f"({len(first_group)} evaluated, {11 - len(first_group)} from an earlier run)" \
-        in res.out
+    assert (
+        f"({len(first_group)} evaluated, {11 - len(first_group)} from an earlier run)" in res.out
+    )
     pd.testing.assert_frame_equal(_designs(out), clean)
 
 
@@ -252,14 +294,15 @@ def test_a_read_only_output_folder_is_one_line(tmp_path, guarded_cli, monkeypatc
     out.mkdir()
     real_open = os.open
 
-    def read_only(path, *args, **kw):   # what a folder without write permission does
+    def read_only(path, *args, **kw):  # what a folder without write permission does
         if str(path).startswith(str(out)):
             raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
         return real_open(path, *args, **kw)
 
     monkeypatch.setattr(os, "open", read_only)
     guarded_cli(_pareto(study, out, "--workers", "1")).assert_one_line_error(
-        str(out), "Permission denied")
+        str(out), "Permission denied"
+    )
     monkeypatch.undo()
     assert list(out.iterdir()) == []
 
@@ -281,7 +324,7 @@ def test_a_full_disk_is_one_line_and_keeps_the_old_outputs(tmp_path, guarded_cli
     old = {n: (out / n).read_bytes() for n in ("designs.csv", "pareto.csv", "summary.json")}
     journal = out / "evaluations.jsonl"
     lines = journal.read_bytes().split(b"\n")
-    journal.write_bytes(b"\n".join(lines[:2]) + b"\n")   # groups to evaluate again
+    journal.write_bytes(b"\n".join(lines[:2]) + b"\n")  # groups to evaluate again
     _full_disk(monkeypatch)
     res = guarded_cli(_pareto(study, out, "--workers", "1"))
     res.assert_one_line_error("No space left on device")
@@ -291,18 +334,20 @@ def test_a_full_disk_is_one_line_and_keeps_the_old_outputs(tmp_path, guarded_cli
     assert guarded_cli(_pareto(study, out, "--workers", "1")).status == 0
     _full_disk(monkeypatch)
     guarded_cli(_pareto(study, out, "--workers", "1")).assert_one_line_error(
-        "No space left on device")
+        "No space left on device"
+    )
     monkeypatch.undo()
-    assert {n: (out / n).read_bytes() for n in ("designs.csv", "pareto.csv")} == \
-        {n: old[n] for n in ("designs.csv", "pareto.csv")}
+    assert {n: (out / n).read_bytes() for n in ("designs.csv", "pareto.csv")} == {
+        n: old[n] for n in ("designs.csv", "pareto.csv")
+    }
 
 
-@pytest.mark.parametrize("address", ["notanaddress", "tcp://host", "tcp://h:99999",
-                                     "x" * 300])
+@pytest.mark.parametrize("address", ["notanaddress", "tcp://host", "tcp://h:99999", "x" * 300])
 def test_a_scheduler_flag_that_is_not_an_address_is_one_line(tmp_path, guarded_cli, address):
     study = _study(tmp_path / "s")
-    line = guarded_cli(_pareto(study, tmp_path / "o", "--scheduler", address)) \
-        .assert_one_line_error("--scheduler", "tcp://host:port")
+    line = guarded_cli(
+        _pareto(study, tmp_path / "o", "--scheduler", address)
+    ).assert_one_line_error("--scheduler", "tcp://host:port")
     assert len(line) < 250
 
 
@@ -310,10 +355,12 @@ def test_a_dask_cluster_without_workers_is_one_line(tmp_path, guarded_cli, monke
     distributed = pytest.importorskip("distributed")
     study = _study(tmp_path / "s")
     monkeypatch.setattr(executors, "NO_WORKER_WAIT_S", 1.0, raising=False)
-    with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
-                                  processes=True) as cluster:
-        res = guarded_cli(_pareto(study, tmp_path / "o", "--scheduler",
-                                  cluster.scheduler_address), limit_s=20)
+    with distributed.LocalCluster(
+        n_workers=0, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster:
+        res = guarded_cli(
+            _pareto(study, tmp_path / "o", "--scheduler", cluster.scheduler_address), limit_s=20
+        )
     res.assert_one_line_error("no worker", "scheduler")
 
 
@@ -335,29 +382,52 @@ def _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, victims: st
     address = f"tcp://127.0.0.1:{_free_port()}"
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     cli = [sys.executable, "-m"]
-    scheduler = subprocess.Popen([*cli, "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                                  "--port", address.rsplit(":", 1)[1],
-                                  "--dashboard-address", ":0"], **quiet)
-    worker = subprocess.Popen([*cli, "distributed.cli.dask_worker", address, "--nthreads", "1",
-                               "--no-nanny", "--no-dashboard"], **quiet)
+    scheduler = subprocess.Popen(
+        [
+            *cli,
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            address.rsplit(":", 1)[1],
+            "--dashboard-address",
+            ":0",
+        ],
+        **quiet,
+    )
+    worker = subprocess.Popen(
+        [
+            *cli,
+            "distributed.cli.dask_worker",
+            address,
+            "--nthreads",
+            "1",
+            "--no-nanny",
+            "--no-dashboard",
+        ],
+        **quiet,
+    )
     out = tmp_path / "o"
     try:
+
         def kill():
             _wait_for_groups(out / "evaluations.jsonl")
             (worker if victims == "worker" else scheduler).kill()
 
         thread = threading.Thread(target=kill, daemon=True)
         thread.start()
-        res = guarded_cli(_pareto(root / "studies/real-parts.yaml", out, "--scheduler",
-                                  address), limit_s=40)
+        res = guarded_cli(
+            _pareto(root / "studies/real-parts.yaml", out, "--scheduler", address), limit_s=40
+        )
         thread.join(10)
     finally:
         for proc in (worker, scheduler):
             proc.kill()
             proc.wait()
     line = res.assert_one_line_error(f"error: scheduler: the Dask cluster at {address}")
-    records = [json.loads(x) for x in (out / "evaluations.jsonl").read_bytes().split(b"\n")
-               if x.strip()][1:]
+    records = [
+        json.loads(x) for x in (out / "evaluations.jsonl").read_bytes().split(b"\n") if x.strip()
+    ][1:]
     # the groups finished before the failure are kept: a spring/brake group holds one design
     # per motor option (each motor or none), the group without spring and brake one fewer
     options = len(load_study(root / "studies/real-parts.yaml").motors) + 1
@@ -365,14 +435,12 @@ def _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, victims: st
     return line
 
 
-def test_losing_every_dask_worker_mid_run_is_one_line(root, tmp_path, monkeypatch,
-                                                     guarded_cli):
+def test_losing_every_dask_worker_mid_run_is_one_line(root, tmp_path, monkeypatch, guarded_cli):
     msg = _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, "worker")
     assert "finished groups are kept" in msg
 
 
-def test_losing_the_dask_scheduler_mid_run_is_one_line(root, tmp_path, monkeypatch,
-                                                      guarded_cli):
+def test_losing_the_dask_scheduler_mid_run_is_one_line(root, tmp_path, monkeypatch, guarded_cli):
     msg = _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, "scheduler")
     assert "failed during the search" in msg
 
@@ -384,15 +452,17 @@ def test_a_corrupt_optuna_store_is_one_line_naming_it(tmp_path, guarded_cli):
     out.mkdir()
     (out / "optuna.db").write_bytes(b"\x00garbage, not SQLite\xff" * 64)
     guarded_cli(_pareto(study, out, "--workers", "1")).assert_one_line_error(
-        str(out / "optuna.db"), "delete it")
+        str(out / "optuna.db"), "delete it"
+    )
 
 
 def test_optuna_search_with_nsga2_gives_no_future_warning(tmp_path):
     pytest.importorskip("optuna")
     import warnings
 
-    study = _study(tmp_path / "s", extra="search: {method: optuna, trials: 12, seed: 1, "
-                                         "sampler: nsga2}\n")
+    study = _study(
+        tmp_path / "s", extra="search: {method: optuna, trials: 12, seed: 1, sampler: nsga2}\n"
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error", FutureWarning)
         res = run_study(load_study(study), out_dir=tmp_path / "o", workers=1, report=False)
@@ -411,7 +481,8 @@ def test_a_failing_group_keeps_the_finished_ones(tmp_path, guarded_cli, monkeypa
 
     monkeypatch.setattr(executors, "evaluate_group", flaky)
     guarded_cli(_pareto(study, out, "--workers", "1")).assert_one_line_error(
-        "k2|-", "RuntimeError: the solver crashed")
+        "k2|-", "RuntimeError: the solver crashed"
+    )
     monkeypatch.undo()
     res = guarded_cli(_pareto(study, out, "--workers", "1"))
     assert res.status == 0 and "(3 evaluated, 8 from an earlier run)" in res.out
@@ -428,8 +499,9 @@ def test_solver_failed_designs_are_counted_and_never_on_the_front(tmp_path, monk
             if e.design_id == "k5":
                 nan = {k: float("nan") for k in e.metrics}
                 nan.update(cost_usd=e.metrics["cost_usd"], mass_kg=e.metrics["mass_kg"])
-                e = dataclasses.replace(e, metrics=nan, rated=True,
-                                        statuses=("solver_failed:Restoration_Failed",))
+                e = dataclasses.replace(
+                    e, metrics=nan, rated=True, statuses=("solver_failed:Restoration_Failed",)
+                )
             out.append(e)
         return out
 
@@ -452,7 +524,7 @@ def _children(pid: int) -> list[int]:
             stat = (entry / "stat").read_text()
         except OSError:
             continue
-        fields = stat[stat.rindex(")") + 2:].split()
+        fields = stat[stat.rindex(")") + 2 :].split()
         if int(fields[1]) == pid:
             kids.append(int(entry.name))
     return kids
@@ -463,14 +535,24 @@ def _alive(pid: int) -> bool:
         stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
         return False
-    return stat[stat.rindex(")") + 2:].split()[0] != "Z"   # a zombie has ended
+    return stat[stat.rindex(")") + 2 :].split()[0] != "Z"  # a zombie has ended
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_sigkill_of_the_search_leaves_no_process_behind(root, tmp_path):
     # 1439 designs with the optimal allocation: many seconds of work for two workers
-    cmd = [sys.executable, "-m", "sbwopt", "pareto", str(root / "studies/real-parts.yaml"),
-           "--out", str(tmp_path / "o"), "--workers", "2", "--no-report"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "sbwopt",
+        "pareto",
+        str(root / "studies/real-parts.yaml"),
+        "--out",
+        str(tmp_path / "o"),
+        "--workers",
+        "2",
+        "--no-report",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60
@@ -506,7 +588,8 @@ def test_sigkill_of_the_search_leaves_no_process_behind(root, tmp_path):
 def test_output_into_the_problems_folder_is_refused(tmp_path, guarded_cli):
     study = _study(tmp_path / "s", extra="output: p\n")
     guarded_cli(["pareto", str(study), "--no-report"]).assert_one_line_error(
-        f"{study}: output", "problem trace", "may not overlap")
+        f"{study}: output", "problem trace", "may not overlap"
+    )
     assert sorted(p.name for p in (tmp_path / "s" / "p").iterdir()) == ["run1.csv"]
 
 
@@ -521,14 +604,17 @@ def test_out_overlapping_the_inputs_is_refused(tmp_path, guarded_cli, where):
 
 def test_out_whose_results_a_catalogue_pattern_matches_is_refused(tmp_path, guarded_cli):
     study = _study(tmp_path / "s")
-    study.write_text(study.read_text().replace("catalogs: [cat.yaml]",
-                                               "catalogs: [cat.yaml, '**/*s.csv']"))
+    study.write_text(
+        study.read_text().replace("catalogs: [cat.yaml]", "catalogs: [cat.yaml, '**/*s.csv']")
+    )
     (tmp_path / "s" / "c").mkdir()
     (tmp_path / "s" / "c" / "motors.csv").write_text(
         "id,peak_torque_nm,torque_constant_nm_per_a,resistance_ohm,mass_kg,cost_usd\n"
-        "m9,3,0.05,0.1,1,100\n")
+        "m9,3,0.05,0.1,1,100\n"
+    )
     guarded_cli(_pareto(study, tmp_path / "s" / "out")).assert_one_line_error(
-        "catalogs pattern", "may not overlap")
+        "catalogs pattern", "may not overlap"
+    )
 
 
 # --------------------------------------------------------------- ties below the resolution
@@ -540,19 +626,24 @@ def test_round_off_in_the_pi_decides_no_dominance(tmp_path, monkeypatch):
     noise = {"k5": 1e-31, "k5-twin": 1e-34}
 
     def noisy(*args, **kw):
-        return [dataclasses.replace(e, metrics={**e.metrics, "pi_nm2": noise[e.design_id]})
-                if e.design_id in noise else e for e in real(*args, **kw)]
+        return [
+            dataclasses.replace(e, metrics={**e.metrics, "pi_nm2": noise[e.design_id]})
+            if e.design_id in noise
+            else e
+            for e in real(*args, **kw)
+        ]
 
     monkeypatch.setattr(executors, "evaluate_group", noisy)
     res = run_study(load_study(study), out_dir=tmp_path / "o", workers=1, report=False)
     front = set(res.summary["front"])
     assert {"k5", "k5-twin"} <= front
     floor = res.summary["comparison_floors"]["pi_nm2"]
-    assert floor == pytest.approx(1e-9 * 0.5 * 25 * 0.16, rel=0.02)   # mean((5θ)²), θ = 0.4 sin
+    assert floor == pytest.approx(1e-9 * 0.5 * 25 * 0.16, rel=0.02)  # mean((5θ)²), θ = 0.4 sin
 
 
 def test_a_motor_alone_is_dominated_by_a_cheaper_spring_and_motor_despite_round_off(
-        tmp_path, monkeypatch):
+    tmp_path, monkeypatch
+):
     # τ = 4θ: every design with a motor renders it exactly; the solver's round-off leaves
     # PI 1.3e-34 N²·m² with a spring and 0 without.  The motor m alone (100 USD, 102 J) is then
     # worse than the spring k5 with motor m2 (81 USD, 7.5 J) in cost and energy and equal in PI
@@ -560,8 +651,12 @@ def test_a_motor_alone_is_dominated_by_a_cheaper_spring_and_motor_despite_round_
     real = executors.evaluate_group
 
     def round_off(*args, **kw):
-        return [dataclasses.replace(e, metrics={**e.metrics, "pi_nm2": 1.3e-34})
-                if e.spring_id and e.motor_id else e for e in real(*args, **kw)]
+        return [
+            dataclasses.replace(e, metrics={**e.metrics, "pi_nm2": 1.3e-34})
+            if e.spring_id and e.motor_id
+            else e
+            for e in real(*args, **kw)
+        ]
 
     monkeypatch.setattr(executors, "evaluate_group", round_off)
     res = run_study(load_study(study), out_dir=tmp_path / "o", workers=1, report=False)
@@ -571,8 +666,17 @@ def test_a_motor_alone_is_dominated_by_a_cheaper_spring_and_motor_despite_round_
     assert row.loc["k5+m2", "energy_j"] < row.loc["m", "energy_j"]
     assert not row.loc["m", "pareto"]
     # k2+m (100.5 USD, 25.6 J) falls too; k5+m stays (the least energy with PI 0)
-    assert set(res.summary["front"]) == {"k2", "k5", "k5-twin", "k5+m", "k5-twin+m", "k5+m2",
-                                         "k5-twin+m2", "k2+m2", "m2"}
+    assert set(res.summary["front"]) == {
+        "k2",
+        "k5",
+        "k5-twin",
+        "k5+m",
+        "k5-twin+m",
+        "k5+m2",
+        "k5-twin+m2",
+        "k2+m2",
+        "m2",
+    }
 
 
 def _brute_front(v: np.ndarray) -> np.ndarray:
@@ -585,8 +689,10 @@ tiny = st.sampled_from([0.0, 1e-34, 1e-31, 3e-12, 2e-10, 1e-3, 1.0, 2.0])
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.sampled_from([1.0, 2.0, 3.0]), tiny, tiny), min_size=1,
-                max_size=12), st.randoms(use_true_random=False))
+@given(
+    st.lists(st.tuples(st.sampled_from([1.0, 2.0, 3.0]), tiny, tiny), min_size=1, max_size=12),
+    st.randoms(use_true_random=False),
+)
 def test_front_under_floors_is_non_dominated_and_order_free(rows, rnd):
     from sbwopt.search.run import comparable
 

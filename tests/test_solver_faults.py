@@ -28,8 +28,11 @@ from sbwopt.search.evaluate import AllocationSpec, evaluate_group
 from sbwopt.trace import load_trace
 
 ROOT = Path(__file__).resolve().parents[1]
-CATALOGS = [ROOT / "catalogs/thesis.yaml", ROOT / "catalogs/real-parts.yaml",
-            ROOT / "catalogs/real-motors.csv"]
+CATALOGS = [
+    ROOT / "catalogs/thesis.yaml",
+    ROOT / "catalogs/real-parts.yaml",
+    ROOT / "catalogs/real-motors.csv",
+]
 RUN2 = ROOT / "problems/thesis/iso3888-1_64kph_run2.csv"
 MAXON, GBA = "maxon-323772", "maxcess-GBA-24V"
 
@@ -45,8 +48,22 @@ def sine64(tmp_path_factory):
     from sbwopt.cli import main
 
     path = tmp_path_factory.mktemp("sine") / "sine64.csv"
-    assert main(["simulate", "--manoeuvre", "sine", "--speed-kph", "64", "--duration-s", "5",
-                 "-o", str(path)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--manoeuvre",
+                "sine",
+                "--speed-kph",
+                "64",
+                "--duration-s",
+                "5",
+                "-o",
+                str(path),
+            ]
+        )
+        == 0
+    )
     return path
 
 
@@ -57,8 +74,13 @@ def least_error_by_clarabel(p: AllocationProblem) -> float:
     m = cp.Variable(p.n)
     t = cp.Variable(p.n)
     # as second-order cones (the squared forms leave Clarabel inaccurate here)
-    cons = [m >= p.m_lo, m <= p.m_hi, t >= p.t_lo, t <= p.t_hi,
-            cp.norm(t, 2) <= np.sqrt(p.n) * p.rms_limit_nm]
+    cons = [
+        m >= p.m_lo,
+        m <= p.m_hi,
+        t >= p.t_lo,
+        t <= p.t_hi,
+        cp.norm(t, 2) <= np.sqrt(p.n) * p.rms_limit_nm,
+    ]
     prob = cp.Problem(cp.Minimize(cp.norm(p.e - cp.multiply(p.s, m) - t, 2)), cons)
     prob.solve(solver=cp.CLARABEL)
     assert prob.status == cp.OPTIMAL
@@ -75,15 +97,30 @@ def _catalog_args(*extra: str) -> list[str]:
 # ------------------------------------------------------------------ RMS-limited, out of reach
 @pytest.mark.parametrize("pi_max", ["1", "0"])
 def test_rms_limited_sine_allocates_the_least_error(guarded_cli, cat, sine64, pi_max):
-    res = guarded_cli(["allocate", sine64, *_catalog_args("--motor", MAXON, "--brake", GBA,
-                                                          "--strategy", "optimal",
-                                                          "--pi-max", pi_max, "--json")])
+    res = guarded_cli(
+        [
+            "allocate",
+            sine64,
+            *_catalog_args(
+                "--motor",
+                MAXON,
+                "--brake",
+                GBA,
+                "--strategy",
+                "optimal",
+                "--pi-max",
+                pi_max,
+                "--json",
+            ),
+        ]
+    )
     assert res.status == 0, res.err
     d = json.loads(res.out)
     assert d["status"] == "optimal" and d["feasible"] is True and d["pi_budget_met"] is False
     assert d["rms_motor_torque_nm"] <= 0.387 * (1 + 1e-9)
-    p = AllocationProblem.build(Design(brake=cat.brake(GBA), motor=cat.motor(MAXON)),
-                                load_trace(sine64), 0.0)
+    p = AllocationProblem.build(
+        Design(brake=cat.brake(GBA), motor=cat.motor(MAXON)), load_trace(sine64), 0.0
+    )
     want = least_error_by_clarabel(p)
     assert d["pi_nm2"] > float(pi_max)
     assert d["pi_nm2"] == pytest.approx(want, rel=1e-7)
@@ -105,8 +142,9 @@ def test_pi_max_zero_on_iso3888_run2_is_the_least_error(cat):
 def test_rms_limited_study_group_evaluates_every_design(cat, sine64):
     motors = [cat.motor(MAXON), cat.motor("BN34-25EN-01LH"), None]
     traces = [load_trace(sine64), load_trace(RUN2)]
-    got = evaluate_group(None, cat.brake(GBA), motors, [0, 1, 2], traces, [1.0, 1.0],
-                         AllocationSpec("optimal", 0.0))
+    got = evaluate_group(
+        None, cat.brake(GBA), motors, [0, 1, 2], traces, [1.0, 1.0], AllocationSpec("optimal", 0.0)
+    )
     assert [e.motor_id for e in got] == [MAXON, "BN34-25EN-01LH", ""]
     for ev in got:
         assert set(ev.statuses) == {"optimal"} and ev.pi_budget_met is False
@@ -115,12 +153,16 @@ def test_rms_limited_study_group_evaluates_every_design(cat, sine64):
 
 
 # ---------------------------------------------------------------------- IPOPT does not finish
-@pytest.mark.parametrize("option, value, word", [
-    ("ipopt.max_iter", 1, "Maximum_Iterations_Exceeded"),
-    ("ipopt.max_wall_time", 1e-9, "time_limit"),
-])
-def test_unfinished_solve_is_the_status_of_an_infeasible_result(monkeypatch, simple_parts,
-                                                                option, value, word):
+@pytest.mark.parametrize(
+    "option, value, word",
+    [
+        ("ipopt.max_iter", 1, "Maximum_Iterations_Exceeded"),
+        ("ipopt.max_wall_time", 1e-9, "time_limit"),
+    ],
+)
+def test_unfinished_solve_is_the_status_of_an_infeasible_result(
+    monkeypatch, simple_parts, option, value, word
+):
     _, brake, motor = simple_parts
     monkeypatch.setitem(nlp.IPOPT_OPTIONS, option, value)
     tr = make_trace([0, 0.1, 0.2, 0.1], [1, 1, -1, 1], [0.0, 1.0, 1.0, 0.0])
@@ -133,10 +175,25 @@ def test_unfinished_solve_is_the_status_of_an_infeasible_result(monkeypatch, sim
 
 def test_allocate_reports_an_unfinished_solve_and_exits_0(guarded_cli, monkeypatch, sine64):
     monkeypatch.setitem(nlp.IPOPT_OPTIONS, "ipopt.max_iter", 1)
-    res = guarded_cli(["allocate", sine64, *_catalog_args("--motor", MAXON, "--brake", GBA,
-                                                          "--strategy", "optimal",
-                                                          "--pi-max", "10", "--method",
-                                                          "casadi", "--json")])
+    res = guarded_cli(
+        [
+            "allocate",
+            sine64,
+            *_catalog_args(
+                "--motor",
+                MAXON,
+                "--brake",
+                GBA,
+                "--strategy",
+                "optimal",
+                "--pi-max",
+                "10",
+                "--method",
+                "casadi",
+                "--json",
+            ),
+        ]
+    )
     assert res.status == 0, res.err
     d = json.loads(res.out)
     assert d["status"] == "solver_failed:Maximum_Iterations_Exceeded"
@@ -148,8 +205,15 @@ def test_allocate_reports_an_unfinished_solve_and_exits_0(guarded_cli, monkeypat
 def test_unfinished_solves_in_a_group_are_per_design_statuses(monkeypatch, cat, sine64):
     monkeypatch.setitem(nlp.IPOPT_OPTIONS, "ipopt.max_iter", 1)
     tr = load_trace(sine64)
-    got = evaluate_group(None, cat.brake(GBA), [cat.motor(MAXON), None], [0, 1], [tr], [1.0],
-                         AllocationSpec("optimal", 10.0, method="casadi"))
+    got = evaluate_group(
+        None,
+        cat.brake(GBA),
+        [cat.motor(MAXON), None],
+        [0, 1],
+        [tr],
+        [1.0],
+        AllocationSpec("optimal", 10.0, method="casadi"),
+    )
     assert len(got) == 2
     for ev in got:
         assert ev.rated is False and ev.pi_budget_met is False
@@ -167,11 +231,13 @@ def test_a_solver_error_is_one_designs_status(monkeypatch, cat):
     tr = make_trace(np.linspace(0, 0.3, 30), np.ones(30), np.sin(np.arange(30) / 5), dt=0.01)
     motors = [cat.motor("BN34-25EN-01LH"), cat.motor("BN34-35EN-01LH"), None]
     brake = cat.brake("LORD-RD-2069-01")
-    clean = evaluate_group(None, brake, motors, [0, 1, 2], [tr], [1.0],
-                           AllocationSpec("optimal", 1e-3))
+    clean = evaluate_group(
+        None, brake, motors, [0, 1, 2], [tr], [1.0], AllocationSpec("optimal", 1e-3)
+    )
     monkeypatch.setattr(evaluate, "allocate_optimal", flaky)
-    got = evaluate_group(None, brake, motors, [0, 1, 2], [tr], [1.0],
-                         AllocationSpec("optimal", 1e-3))
+    got = evaluate_group(
+        None, brake, motors, [0, 1, 2], [tr], [1.0], AllocationSpec("optimal", 1e-3)
+    )
     bad = got[1]
     assert bad.rated is False and bad.pi_budget_met is False
     assert bad.to_row()["status"] == "solver_failed:Restoration_Failed"
@@ -186,9 +252,16 @@ def test_an_overflowing_torque_is_never_feasible(simple_parts):
     spring, _, _ = simple_parts
     tr = make_trace([0, 0.1, 0.2], [1, 1, 1], [0.0, 1.0, 0.0])
     z = np.zeros(3)
-    r = AllocationResult(design=Design(spring=spring), trace=tr, strategy="heuristic",
-                         spring_torque_nm=np.array([0.0, 1e308, 0.0]), brake_torque_nm=z,
-                         motor_torque_nm=z, brake_current_a=z, motor_current_a=z)
+    r = AllocationResult(
+        design=Design(spring=spring),
+        trace=tr,
+        strategy="heuristic",
+        spring_torque_nm=np.array([0.0, 1e308, 0.0]),
+        brake_torque_nm=z,
+        motor_torque_nm=z,
+        brake_current_a=z,
+        motor_current_a=z,
+    )
     assert not np.isfinite(r.metrics.pi_nm2)  # (1 − 1e308)² overflows
     assert r.status == "non_finite" and r.feasible is False
     assert r.to_dict()["feasible"] is False
@@ -202,17 +275,31 @@ def test_an_overflowing_result_makes_its_design_unrated(monkeypatch, cat, simple
         if design.motor is None:
             return r
         tau = np.asarray(r.motor_torque_nm).copy()
-        return AllocationResult(design=design, trace=trace, strategy="optimal",
-                                spring_torque_nm=np.full(trace.n, 1e308),
-                                brake_torque_nm=r.brake_torque_nm, motor_torque_nm=tau,
-                                brake_current_a=r.brake_current_a,
-                                motor_current_a=r.motor_current_a, status=r.status,
-                                pi_budget_met=r.pi_budget_met, info=r.info)
+        return AllocationResult(
+            design=design,
+            trace=trace,
+            strategy="optimal",
+            spring_torque_nm=np.full(trace.n, 1e308),
+            brake_torque_nm=r.brake_torque_nm,
+            motor_torque_nm=tau,
+            brake_current_a=r.brake_current_a,
+            motor_current_a=r.motor_current_a,
+            status=r.status,
+            pi_budget_met=r.pi_budget_met,
+            info=r.info,
+        )
 
     monkeypatch.setattr(evaluate, "allocate_optimal", overflow)
     tr = make_trace(np.linspace(0, 0.3, 20), np.ones(20), np.sin(np.arange(20) / 5), dt=0.01)
-    got = evaluate_group(None, cat.brake("LORD-RD-2069-01"), [cat.motor("BN34-25EN-01LH"), None],
-                         [0, 1], [tr], [1.0], AllocationSpec("optimal", 1e-3))
+    got = evaluate_group(
+        None,
+        cat.brake("LORD-RD-2069-01"),
+        [cat.motor("BN34-25EN-01LH"), None],
+        [0, 1],
+        [tr],
+        [1.0],
+        AllocationSpec("optimal", 1e-3),
+    )
     assert got[0].rated is False and "non_finite" in got[0].to_row()["status"]
     assert got[1].rated is True and got[1].to_row()["status"] == "optimal"
 
@@ -228,13 +315,15 @@ def test_huge_problem_weights_do_not_zero_the_means():
     items = [_metrics(1.0, 4.0), _metrics(4.0, 10.0)]
     big = aggregate_metrics(items, [1e308, 1e308])
     assert big.pi_nm2 == pytest.approx(2.5) and big.energy_j == pytest.approx(7.0)
-    skew = aggregate_metrics(items, [1.5e308, 0.5e308])   # 3 : 1
+    skew = aggregate_metrics(items, [1.5e308, 0.5e308])  # 3 : 1
     assert skew.pi_nm2 == pytest.approx(1.75) and skew.energy_j == pytest.approx(5.5)
 
 
 @settings(max_examples=40, deadline=None)
-@given(w=st.lists(st.floats(0.0, 10.0), min_size=3, max_size=3).filter(lambda w: max(w) > 1e-3),
-       scale=st.sampled_from([1e-300, 1e-30, 1.0, 1e30, 1e307]))
+@given(
+    w=st.lists(st.floats(0.0, 10.0), min_size=3, max_size=3).filter(lambda w: max(w) > 1e-3),
+    scale=st.sampled_from([1e-300, 1e-30, 1.0, 1e30, 1e307]),
+)
 def test_aggregate_is_unchanged_by_scaling_the_weights(w, scale):
     items = [_metrics(1.0, 2.0), _metrics(3.0, 5.0), _metrics(0.5, 8.0)]
     a = aggregate_metrics(items, w).to_dict()

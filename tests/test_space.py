@@ -20,25 +20,47 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def springs(n: int, prefix: str = "S") -> list[Spring]:
-    return [Spring(id=f"{prefix}{i}", rate_nm_per_rad=1.0 + i, mass_kg=0.1, cost_usd=1.0)
-            for i in range(n)]
+    return [
+        Spring(id=f"{prefix}{i}", rate_nm_per_rad=1.0 + i, mass_kg=0.1, cost_usd=1.0)
+        for i in range(n)
+    ]
 
 
 def brakes(n: int, prefix: str = "B") -> list[MRBrake]:
-    return [MRBrake(id=f"{prefix}{i}", coil_resistance_ohm=10.0, max_current_a=1.0,
-                    curve={"current_a": [0.0, 1.0], "torque_nm": [0.0, 2.0 + i]},
-                    mass_kg=1.0, cost_usd=20.0) for i in range(n)]
+    return [
+        MRBrake(
+            id=f"{prefix}{i}",
+            coil_resistance_ohm=10.0,
+            max_current_a=1.0,
+            curve={"current_a": [0.0, 1.0], "torque_nm": [0.0, 2.0 + i]},
+            mass_kg=1.0,
+            cost_usd=20.0,
+        )
+        for i in range(n)
+    ]
 
 
 def motors(n: int, prefix: str = "M") -> list[Motor]:
-    return [Motor(id=f"{prefix}{i}", peak_torque_nm=2.0 + i, torque_constant_nm_per_a=0.03,
-                  resistance_ohm=0.1, mass_kg=1.0, cost_usd=100.0) for i in range(n)]
+    return [
+        Motor(
+            id=f"{prefix}{i}",
+            peak_torque_nm=2.0 + i,
+            torque_constant_nm_per_a=0.03,
+            resistance_ohm=0.1,
+            mass_kg=1.0,
+            cost_usd=100.0,
+        )
+        for i in range(n)
+    ]
 
 
 def expected_designs(space: DesignSpace) -> list[tuple]:
     """The reference order: spring-major, then brake, then motor, absent first."""
-    return [c for c in itertools.product(space.springs, space.brakes, space.motors)
-            if any(p is not None for p in c)]
+    return [
+        c
+        for c in itertools.product(space.springs, space.brakes, space.motors)
+        if any(p is not None for p in c)
+    ]
 
 
 def parts(design: Design) -> tuple:
@@ -50,8 +72,19 @@ def test_order_size_and_absent_first():
     assert len(space) == 2 * 2 * 3 - 1
     assert space.shape == (2, 2, 3)
     ids = [d.design_id for d in space]
-    assert ids == ["M0", "M1", "B0", "B0+M0", "B0+M1", "S0", "S0+M0", "S0+M1", "S0+B0",
-                   "S0+B0+M0", "S0+B0+M1"]
+    assert ids == [
+        "M0",
+        "M1",
+        "B0",
+        "B0+M0",
+        "B0+M1",
+        "S0",
+        "S0+M0",
+        "S0+M1",
+        "S0+B0",
+        "S0+B0+M0",
+        "S0+B0+M1",
+    ]
     assert [space.design_at(i).design_id for i in range(len(space))] == ids
     assert repr(space) == "DesignSpace(1 springs, 1 brakes, 2 motors; 11 designs)"
 
@@ -77,7 +110,8 @@ def test_index_is_a_bijection(ns, nb, nm):
     assert np.array_equal(space.index_from_choice(s, b, m), idx)
     assert [tuple(int(x) for x in c) for c in zip(s, b, m, strict=True)] == [
         (space.springs.index(c[0]), space.brakes.index(c[1]), space.motors.index(c[2]))
-        for c in reference]
+        for c in reference
+    ]
     # chunks cover 0..len-1 in order, without overlap
     for size in (1, 3, len(space) + 5):
         covered = [i for r in space.chunks(size) for i in r]
@@ -98,26 +132,32 @@ def test_index_is_a_bijection(ns, nb, nm):
 def test_designs_of_a_chunk():
     space = DesignSpace(springs(2), brakes(1), motors(3))
     chunk = list(space.chunks(5))[1]
-    assert [d.design_id for d in space.designs(chunk)] == \
-        [space.design_at(i).design_id for i in chunk]
+    assert [d.design_id for d in space.designs(chunk)] == [
+        space.design_at(i).design_id for i in chunk
+    ]
 
 
 def test_groups_of_the_thesis_space():
     space = DesignSpace(springs(1), brakes(1), motors(3))
     groups = list(space.by_spring_brake())
     assert [(g.spring is None, g.brake is None, len(g.motors)) for g in groups] == [
-        (True, True, 3), (True, False, 4), (False, True, 4), (False, False, 4)]
+        (True, True, 3),
+        (True, False, 4),
+        (False, True, 4),
+        (False, False, 4),
+    ]
     assert groups[0].motors[0] is not None and groups[1].motors[0] is None
-    assert [g.indices for g in groups] == [range(0, 3), range(3, 7), range(7, 11),
-                                           range(11, 15)]
+    assert [g.indices for g in groups] == [range(0, 3), range(3, 7), range(7, 11), range(11, 15)]
 
 
 def test_only_springs_has_no_motor_groups():
     space = DesignSpace(springs(2), (), ())
     assert [d.design_id for d in space] == ["S0", "S1"]
     groups = list(space.by_spring_brake())
-    assert [(g.spring.id, g.motors, g.indices) for g in groups] == [("S0", (None,), range(0, 1)),
-                                                                   ("S1", (None,), range(1, 2))]
+    assert [(g.spring.id, g.motors, g.indices) for g in groups] == [
+        ("S0", (None,), range(0, 1)),
+        ("S1", (None,), range(1, 2)),
+    ]
 
 
 def test_huge_space_is_never_materialised():
@@ -157,17 +197,20 @@ def test_ambiguous_design_id():
         space.index_of("a+b")
 
 
-@pytest.mark.parametrize("call, error", [
-    (lambda s: s.design_at(11), IndexError),
-    (lambda s: s.design_at(-1), IndexError),
-    (lambda s: s.design_at(1.5), UsageError),
-    (lambda s: s.design_at(True), UsageError),
-    (lambda s: s.index_of("S0+X"), UsageError),
-    (lambda s: s.index_of(""), UsageError),
-    (lambda s: s.index_from_choice(0, 0, 0), UsageError),
-    (lambda s: s.index_from_choice(2, 0, 0), UsageError),
-    (lambda s: list(s.chunks(0)), UsageError),
-])
+@pytest.mark.parametrize(
+    "call, error",
+    [
+        (lambda s: s.design_at(11), IndexError),
+        (lambda s: s.design_at(-1), IndexError),
+        (lambda s: s.design_at(1.5), UsageError),
+        (lambda s: s.design_at(True), UsageError),
+        (lambda s: s.index_of("S0+X"), UsageError),
+        (lambda s: s.index_of(""), UsageError),
+        (lambda s: s.index_from_choice(0, 0, 0), UsageError),
+        (lambda s: s.index_from_choice(2, 0, 0), UsageError),
+        (lambda s: list(s.chunks(0)), UsageError),
+    ],
+)
 def test_bad_lookups(call, error):
     space = DesignSpace(springs(1), brakes(1), motors(2))
     with pytest.raises(error):
@@ -195,7 +238,8 @@ def test_from_study(tmp_path):
         f"catalogs: [{ROOT}/catalogs/thesis.yaml]\n"
         "design_space: {motors: [BN34-45EN-01LH, BN34-25EN-01LH], spring_rates_nm_per_rad: [4]}\n"
         "allocation: {strategy: heuristic}\nobjectives: [cost_usd, energy_j]\n",
-        encoding="utf-8")
+        encoding="utf-8",
+    )
     study = load_study(study_file)
     space = DesignSpace.from_study(study)
     assert len(space) == study.n_designs == 3 * 2 * 3 - 1

@@ -34,8 +34,13 @@ SWEEP = np.linspace(5.0, 6.5, 301)
 def _cut(path, start=400, stop=1000, step=2):
     t = load_trace(path)
     sl = slice(start, stop, step)
-    return Trace.from_arrays(t.time_s[sl] - t.time_s[start], t.steer_angle_rad[sl],
-                             t.torque_nm[sl], t.steer_rate_rad_s[sl], name=t.name)
+    return Trace.from_arrays(
+        t.time_s[sl] - t.time_s[start],
+        t.steer_angle_rad[sl],
+        t.torque_nm[sl],
+        t.steer_rate_rad_s[sl],
+        name=t.name,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -46,12 +51,22 @@ def traces():
 @pytest.fixture(scope="module")
 def parts():
     cat = load_catalogs([ROOT / "catalogs/thesis.yaml"])
-    convex = MRBrake(id="convex-5nm", coil_resistance_ohm=21.0, max_current_a=1.5,
-                     curve={"current_a": [0.0, 0.2, 0.45, 0.75, 1.1, 1.5],
-                            "torque_nm": [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]},
-                     mass_kg=1.0, cost_usd=50.0)
-    return {"lord": cat.brake("LORD-RD-2069-01"), "convex": convex,
-            "motor": cat.motor("BN34-25EN-01LH")}
+    convex = MRBrake(
+        id="convex-5nm",
+        coil_resistance_ohm=21.0,
+        max_current_a=1.5,
+        curve={
+            "current_a": [0.0, 0.2, 0.45, 0.75, 1.1, 1.5],
+            "torque_nm": [0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+        },
+        mass_kg=1.0,
+        cost_usd=50.0,
+    )
+    return {
+        "lord": cat.brake("LORD-RD-2069-01"),
+        "convex": convex,
+        "motor": cat.motor("BN34-25EN-01LH"),
+    }
 
 
 def _sweep(traces, brake, motor, pi=PI_MAX, ks=SWEEP):
@@ -69,7 +84,7 @@ def test_envelope_of_a_convex_map_is_the_map(parts):
 def test_envelope_of_the_lord_curve(parts):
     """Three wiggles of the LORD curve are cut off: at most 0.02 A, 6.1 % of the current."""
     tq, cur, ratio = brake_envelope(parts["lord"])
-    assert np.all(np.diff(np.diff(cur) / np.diff(tq)) > 0)          # convex
+    assert np.all(np.diff(np.diff(cur) / np.diff(tq)) > 0)  # convex
     b = parts["lord"]
     true = np.interp(np.asarray(b.curve.torque_nm), tq, cur)
     gap = np.asarray(b.curve.current_a) - true
@@ -116,7 +131,7 @@ def test_convex_map_rate_beats_every_swept_rate(convex_run):
 def test_convex_map_beats_the_regression_rate(convex_run):
     res, _ = convex_run
     assert res.energy_j <= res.regression_energy_j
-    assert res.regression_energy_j > 1.01 * res.energy_j     # a real saving, about 4 %
+    assert res.regression_energy_j > 1.01 * res.energy_j  # a real saving, about 4 %
 
 
 # ------------------------------------------------------------------ the LORD curve
@@ -154,9 +169,18 @@ def test_result_fields(lord_run, traces, parts):
     assert len(res.pi_nm2) == len(traces) and max(res.pi_nm2) <= PI_MAX * (1 + 1e-9)
     assert res.method == "fast" and res.brake_id == "LORD-RD-2069-01"
     d = res.to_dict()
-    for key in ("rate_nm_per_rad", "rate_nm_per_deg", "energy_j", "regression_rate_nm_per_rad",
-                "regression_energy_j", "pi_max_nm2", "status", "convex_rate_nm_per_rad",
-                "convex_energy_j", "envelope_gap_j"):
+    for key in (
+        "rate_nm_per_rad",
+        "rate_nm_per_deg",
+        "energy_j",
+        "regression_rate_nm_per_rad",
+        "regression_energy_j",
+        "pi_max_nm2",
+        "status",
+        "convex_rate_nm_per_rad",
+        "convex_energy_j",
+        "envelope_gap_j",
+    ):
         assert key in d, key
     again = exact_energy(res.rate_nm_per_rad, traces, parts["lord"], parts["motor"], PI_MAX)
     assert again.energy_j == pytest.approx(res.energy_j, rel=1e-12)
@@ -169,20 +193,28 @@ def test_motor_only_exact_rendering_is_weighted_least_squares(traces):
     Its minimiser is the least-squares slope with the trapezoid weights w_i
     (halved end samples) and the trace weights w̄_j.
     """
-    motor = Motor(id="big", peak_torque_nm=20.0, torque_constant_nm_per_a=0.05,
-                  resistance_ohm=0.1, mass_kg=2.0, cost_usd=200.0)
+    motor = Motor(
+        id="big",
+        peak_torque_nm=20.0,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        mass_kg=2.0,
+        cost_usd=200.0,
+    )
     weights = np.array([1.0, 3.0])
     wn = weights / weights.sum()
     ws = [AllocationProblem.build(Design(motor=motor), t, 0.0).w for t in traces]
     th = [np.asarray(t.steer_angle_rad) for t in traces]
     tq = [np.asarray(t.torque_nm) for t in traces]
-    k_star = (sum(a * np.sum(w * x * y) for a, w, x, y in zip(wn, ws, th, tq, strict=True))
-              / sum(a * np.sum(w * x * x) for a, w, x in zip(wn, ws, th, strict=True)))
+    k_star = sum(a * np.sum(w * x * y) for a, w, x, y in zip(wn, ws, th, tq, strict=True)) / sum(
+        a * np.sum(w * x * x) for a, w, x in zip(wn, ws, th, strict=True)
+    )
     alpha = 0.1 / 0.05**2
 
     def energy(k):
-        return alpha * sum(a * np.sum(w * (y - k * x) ** 2)
-                           for a, w, x, y in zip(wn, ws, th, tq, strict=True))
+        return alpha * sum(
+            a * np.sum(w * (y - k * x) ** 2) for a, w, x, y in zip(wn, ws, th, tq, strict=True)
+        )
 
     res = energy_optimal_spring(traces, motor=motor, pi_max_nm2=0.0, weights=weights)
     assert res.convex.rate_nm_per_rad == pytest.approx(k_star, rel=1e-8)
@@ -192,25 +224,50 @@ def test_motor_only_exact_rendering_is_weighted_least_squares(traces):
     assert max(res.pi_nm2) <= 1e-20
     # E at any other rate is the quadratic
     for k in (0.0, 3.0, 7.5):
-        assert exact_energy(k, traces, motor=motor, pi_max_nm2=0.0,
-                            weights=weights).energy_j == pytest.approx(energy(k), rel=1e-10)
+        assert exact_energy(
+            k, traces, motor=motor, pi_max_nm2=0.0, weights=weights
+        ).energy_j == pytest.approx(energy(k), rel=1e-10)
 
 
 # ------------------------------------------------------------------ continuous (RMS) rating
 def test_rms_limit_binds_in_the_program(traces, parts):
     """A continuous rating below the unconstrained RMS motor torque binds; CasADi agrees."""
-    short = [Trace.from_arrays(t.time_s[:150], t.steer_angle_rad[:150], t.torque_nm[:150],
-                               t.steer_rate_rad_s[:150], name=t.name) for t in traces]
-    free = solve_convex(short, parts["convex"], Motor(
-        id="m", peak_torque_nm=5.0, torque_constant_nm_per_a=0.05, resistance_ohm=0.1,
-        mass_kg=1.0, cost_usd=1.0), 1e-2)
+    short = [
+        Trace.from_arrays(
+            t.time_s[:150],
+            t.steer_angle_rad[:150],
+            t.torque_nm[:150],
+            t.steer_rate_rad_s[:150],
+            name=t.name,
+        )
+        for t in traces
+    ]
+    free = solve_convex(
+        short,
+        parts["convex"],
+        Motor(
+            id="m",
+            peak_torque_nm=5.0,
+            torque_constant_nm_per_a=0.05,
+            resistance_ohm=0.1,
+            mass_kg=1.0,
+            cost_usd=1.0,
+        ),
+        1e-2,
+    )
     limit = 0.6 * max(free.rms_motor_torque_nm)
-    rms_motor = Motor(id="m-cont", peak_torque_nm=5.0, continuous_torque_nm=limit,
-                      torque_constant_nm_per_a=0.05, resistance_ohm=0.1, mass_kg=1.0,
-                      cost_usd=1.0)
+    rms_motor = Motor(
+        id="m-cont",
+        peak_torque_nm=5.0,
+        continuous_torque_nm=limit,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
     res = energy_optimal_spring(short, parts["convex"], rms_motor, 1e-2, refine=False)
     assert max(res.convex.rms_motor_torque_nm) == pytest.approx(limit, rel=1e-6)
-    assert res.convex.energy_j > free.energy_j                 # the rating costs energy
+    assert res.convex.energy_j > free.energy_j  # the rating costs energy
     # the fast path holds an RMS limit within reach by its second multiplier: no NLP needed
     assert res.method == "fast"
     # the exact allocation at k_c costs what the program says (IPOPT tol 1e-10)
@@ -219,8 +276,9 @@ def test_rms_limit_binds_in_the_program(traces, parts):
 
 # ------------------------------------------------------------------ bounds and infeasibility
 def test_upper_bound_below_the_optimum_is_active(traces, parts):
-    res = energy_optimal_spring(traces, parts["convex"], parts["motor"], PI_MAX,
-                                max_rate_nm_per_rad=5.0)
+    res = energy_optimal_spring(
+        traces, parts["convex"], parts["motor"], PI_MAX, max_rate_nm_per_rad=5.0
+    )
     assert res.rate_nm_per_rad == 5.0 and res.bound_active == "max"
     assert res.convex.rate_nm_per_rad == pytest.approx(5.0, rel=1e-6)
     assert res.regression_rate_nm_per_rad == 5.0
@@ -235,14 +293,17 @@ def test_unreachable_budget_is_an_infeasible_program(traces, parts):
     assert out.energy_j == np.inf and not all(out.pi_budget_met)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"brake": None, "motor": None}, "brake or a motor"),
-    ({"pi_max_nm2": -1.0}, "PI budget"),
-    ({"pi_max_nm2": float("nan")}, "PI budget"),
-    ({"weights": [1.0]}, "weights"),
-    ({"min_rate_nm_per_rad": -1.0}, "negative"),
-    ({"min_rate_nm_per_rad": 6.0, "max_rate_nm_per_rad": 5.0}, "above the maximum"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"brake": None, "motor": None}, "brake or a motor"),
+        ({"pi_max_nm2": -1.0}, "PI budget"),
+        ({"pi_max_nm2": float("nan")}, "PI budget"),
+        ({"weights": [1.0]}, "weights"),
+        ({"min_rate_nm_per_rad": -1.0}, "negative"),
+        ({"min_rate_nm_per_rad": 6.0, "max_rate_nm_per_rad": 5.0}, "above the maximum"),
+    ],
+)
 def test_bad_arguments(traces, parts, kwargs, match):
     args = {"brake": parts["lord"], "motor": parts["motor"], "pi_max_nm2": PI_MAX, **kwargs}
     with pytest.raises(UsageError, match=match):

@@ -19,8 +19,9 @@ HYPO = settings(max_examples=30, deadline=None, suppress_health_check=[HealthChe
 def tr(theta, tau):
     """A trace from angle (rad) and torque (N·m) samples; the rate is derived."""
     theta = np.asarray(theta, float)
-    return Trace.from_arrays(np.arange(len(theta)) * 0.01, theta, np.asarray(tau, float),
-                             name="hand")
+    return Trace.from_arrays(
+        np.arange(len(theta)) * 0.01, theta, np.asarray(tau, float), name="hand"
+    )
 
 
 # --------------------------------------------------------------------- known answers
@@ -116,7 +117,7 @@ def test_to_dict_holds_the_fit():
 
 # --------------------------------------------------------------------- bounds
 def test_bounds_clip_and_report():
-    traces = [tr([1.0, 2.0, -1.0], [1.0, 3.0, -2.0])]   # unbounded k = 1.5
+    traces = [tr([1.0, 2.0, -1.0], [1.0, 3.0, -2.0])]  # unbounded k = 1.5
     lo = fit_spring(traces, min_rate_nm_per_rad=2.0)
     assert lo.rate_nm_per_rad == 2.0 and lo.bound_active == "min"
     hi = fit_spring(traces, max_rate_nm_per_rad=1.0)
@@ -128,23 +129,26 @@ def test_bounds_clip_and_report():
 
 
 def test_bounds_with_over_weight():
-    traces = [tr([1.0, 1.0], [1.0, 3.0])]               # W = 3 → k = 1.5
+    traces = [tr([1.0, 1.0], [1.0, 3.0])]  # W = 3 → k = 1.5
     fit = fit_spring(traces, over_weight=3.0, min_rate_nm_per_rad=1.8)
     assert fit.rate_nm_per_rad == 1.8 and fit.bound_active == "min"
 
 
 # --------------------------------------------------------------------- errors
-@pytest.mark.parametrize("kwargs, match", [
-    ({"over_weight": 0.0}, "over-weight"),
-    ({"over_weight": -1.0}, "over-weight"),
-    ({"over_weight": float("nan")}, "over-weight"),
-    ({"min_rate_nm_per_rad": 3.0, "max_rate_nm_per_rad": 1.0}, "above the maximum"),
-    ({"min_rate_nm_per_rad": float("nan")}, "finite"),
-    ({"weights": [1.0, 2.0]}, "weights"),
-    ({"weights": [-1.0]}, "weights"),
-    ({"weights": [0.0]}, "weights"),
-    ({"weights": [float("inf")]}, "weights"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"over_weight": 0.0}, "over-weight"),
+        ({"over_weight": -1.0}, "over-weight"),
+        ({"over_weight": float("nan")}, "over-weight"),
+        ({"min_rate_nm_per_rad": 3.0, "max_rate_nm_per_rad": 1.0}, "above the maximum"),
+        ({"min_rate_nm_per_rad": float("nan")}, "finite"),
+        ({"weights": [1.0, 2.0]}, "weights"),
+        ({"weights": [-1.0]}, "weights"),
+        ({"weights": [0.0]}, "weights"),
+        ({"weights": [float("inf")]}, "weights"),
+    ],
+)
 def test_bad_arguments(kwargs, match):
     with pytest.raises(UsageError, match=match):
         fit_spring([tr([1.0, 2.0], [1.0, 2.0])], **kwargs)
@@ -183,15 +187,21 @@ def _traces(draw, n_traces):
 @st.composite
 def trace_sets(draw):
     traces = _traces(draw, draw(st.integers(1, 3)))
-    weights = draw(st.none() | st.lists(st.floats(0.1, 10.0), min_size=len(traces),
-                                        max_size=len(traces)))
+    weights = draw(
+        st.none() | st.lists(st.floats(0.1, 10.0), min_size=len(traces), max_size=len(traces))
+    )
     return traces, weights
 
 
 def _steers(traces, weights):
     w = np.ones(len(traces)) if weights is None else np.asarray(weights)
-    return sum(wi * float(np.sum(np.asarray(t.steer_angle_rad) ** 2))
-               for t, wi in zip(traces, w, strict=True)) > 1e-6
+    return (
+        sum(
+            wi * float(np.sum(np.asarray(t.steer_angle_rad) ** 2))
+            for t, wi in zip(traces, w, strict=True)
+        )
+        > 1e-6
+    )
 
 
 @HYPO
@@ -222,18 +232,25 @@ def test_rate_falls_as_over_weight_rises(data, w1, factor):
 
 
 @HYPO
-@given(trace_sets(), st.floats(0.2, 5.0), st.floats(-2.0, 6.0),
-       st.just(0.0) | st.floats(0.01, 4.0))
+@given(
+    trace_sets(), st.floats(0.2, 5.0), st.floats(-2.0, 6.0), st.just(0.0) | st.floats(0.01, 4.0)
+)
 def test_bounded_rate_is_the_clipped_rate(data, w, lo, width):
     """J is convex in k, so the bounded minimiser is the unbounded one clipped."""
     traces, weights = data
     if not _steers(traces, weights):
         return
     free = fit_spring(traces, weights=weights, over_weight=w).rate_nm_per_rad
-    fit = fit_spring(traces, weights=weights, over_weight=w, min_rate_nm_per_rad=lo,
-                     max_rate_nm_per_rad=lo + width)
-    assert fit.rate_nm_per_rad == pytest.approx(min(max(free, lo), lo + width), rel=1e-9,
-                                                abs=1e-12)
+    fit = fit_spring(
+        traces,
+        weights=weights,
+        over_weight=w,
+        min_rate_nm_per_rad=lo,
+        max_rate_nm_per_rad=lo + width,
+    )
+    assert fit.rate_nm_per_rad == pytest.approx(
+        min(max(free, lo), lo + width), rel=1e-9, abs=1e-12
+    )
     if width == 0.0:
         assert fit.bound_active in ("min", "max")
     elif free < lo:
@@ -243,8 +260,14 @@ def test_bounded_rate_is_the_clipped_rate(data, w, lo, width):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(0.01, 2.0), st.floats(-3.0, 3.0), st.floats(0.1, 3.0)),
-                min_size=1, max_size=30), st.floats(0.1, 10.0))
+@given(
+    st.lists(
+        st.tuples(st.floats(0.01, 2.0), st.floats(-3.0, 3.0), st.floats(0.1, 3.0)),
+        min_size=1,
+        max_size=30,
+    ),
+    st.floats(0.1, 10.0),
+)
 def test_exact_minimiser_is_the_minimum(rows, w_over):
     """The polish's closed form beats a dense scan of the piecewise quadratic."""
     a, b, w = (np.array(c) for c in zip(*rows, strict=True))

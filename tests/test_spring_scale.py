@@ -26,8 +26,13 @@ HYPO = settings(max_examples=40, deadline=None, suppress_health_check=[HealthChe
 def tr(theta, tau, name="t"):
     """A trace from angle (rad) and torque (N·m) samples at 1 kHz, rate 0 (not used here)."""
     theta = np.asarray(theta, float)
-    return Trace.from_arrays(np.arange(theta.size) * 1e-3, theta, np.asarray(tau, float),
-                             np.zeros(theta.size), name=name)
+    return Trace.from_arrays(
+        np.arange(theta.size) * 1e-3,
+        theta,
+        np.asarray(tau, float),
+        np.zeros(theta.size),
+        name=name,
+    )
 
 
 def noisy(n, seed, slope=5.0, noise=0.2):
@@ -106,10 +111,14 @@ def test_million_samples_least_squares_closed_form(million):
     """W = 1, no bounds: Σ w·θ·τ / Σ w·θ² over 1e6 samples."""
     with _Guard(60.0):
         fit = fit_spring(million, weights=[1.0, 2.0])
-    num = sum(wj * float(np.dot(t.steer_angle_rad, t.torque_nm))
-              for t, wj in zip(million, (1.0, 2.0), strict=True))
-    den = sum(wj * float(np.dot(t.steer_angle_rad, t.steer_angle_rad))
-              for t, wj in zip(million, (1.0, 2.0), strict=True))
+    num = sum(
+        wj * float(np.dot(t.steer_angle_rad, t.torque_nm))
+        for t, wj in zip(million, (1.0, 2.0), strict=True)
+    )
+    den = sum(
+        wj * float(np.dot(t.steer_angle_rad, t.steer_angle_rad))
+        for t, wj in zip(million, (1.0, 2.0), strict=True)
+    )
     assert fit.rate_nm_per_rad == pytest.approx(num / den, rel=1e-12)
     assert fit.qp_rate_nm_per_rad == pytest.approx(num / den, rel=1e-6)
 
@@ -125,12 +134,11 @@ def test_bounds_clip_at_scale(million):
 # ------------------------------------------------------------------ against brute force
 @st.composite
 def data_sets(draw):
-    n = draw(st.sampled_from([5, 40, 300, 1500]))   # above 256 the QP is binned
+    n = draw(st.sampled_from([5, 40, 300, 1500]))  # above 256 the QP is binned
     seed = draw(st.integers(0, 2**31))
     rng = np.random.default_rng(seed)
     theta = rng.uniform(-1.5, 1.5, n)
-    tau = draw(st.floats(-2.0, 8.0)) * theta + rng.normal(scale=draw(st.floats(0.01, 3.0)),
-                                                           size=n)
+    tau = draw(st.floats(-2.0, 8.0)) * theta + rng.normal(scale=draw(st.floats(0.01, 3.0)), size=n)
     W = draw(st.floats(0.05, 50.0))
     bounds = draw(st.sampled_from(["none", "lo", "hi", "both"]))
     lo = draw(st.floats(-3.0, 6.0))
@@ -145,8 +153,9 @@ def data_sets(draw):
 def test_rate_is_the_brute_force_minimum(data):
     """A dense grid of J plus a bounded scalar search finds no lower J than the fit's rate."""
     theta, tau, W, lo, hi = data
-    fit = fit_spring([tr(theta, tau)], over_weight=W, min_rate_nm_per_rad=lo,
-                     max_rate_nm_per_rad=hi)
+    fit = fit_spring(
+        [tr(theta, tau)], over_weight=W, min_rate_nm_per_rad=lo, max_rate_nm_per_rad=hi
+    )
     a, b, w = np.abs(theta), tau * np.sign(theta), np.ones(theta.size)
     t = b[a > 0] / a[a > 0]
     g_lo = lo if lo is not None else min(float(t.min()) - 1.0, hi if hi is not None else np.inf)
@@ -156,8 +165,12 @@ def test_rate_is_the_brute_force_minimum(data):
     i = int(np.argmin(vals))
     lo_i, hi_i = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     if hi_i > lo_i:
-        res = minimize_scalar(lambda k: float(loss(k, a, b, w, W)[0]), bounds=(lo_i, hi_i),
-                              method="bounded", options={"xatol": 1e-12})
+        res = minimize_scalar(
+            lambda k: float(loss(k, a, b, w, W)[0]),
+            bounds=(lo_i, hi_i),
+            method="bounded",
+            options={"xatol": 1e-12},
+        )
         k_brute = float(res.x)
     else:
         k_brute = float(grid[i])
@@ -169,8 +182,7 @@ def test_rate_is_the_brute_force_minimum(data):
 
 
 @HYPO
-@given(st.integers(2, 3000), st.integers(0, 2**31), st.floats(0.05, 50.0),
-       st.floats(-5.0, 10.0))
+@given(st.integers(2, 3000), st.integers(0, 2**31), st.floats(0.05, 50.0), st.floats(-5.0, 10.0))
 def test_slope_matches_direct_sum(n, seed, W, k):
     """J'(k) from sorted prefix sums (O(log n)) equals J' summed over the samples."""
     from sbwopt.spring_fit import SortedLoss
@@ -198,8 +210,9 @@ def test_exact_solve_is_checked_against_the_qp(monkeypatch):
     from sbwopt.spring_fit import SortedLoss
 
     real = SortedLoss.minimiser
-    monkeypatch.setattr(SortedLoss, "minimiser",
-                        lambda self, lo=-np.inf, hi=np.inf: 1.1 * real(self, lo, hi))
+    monkeypatch.setattr(
+        SortedLoss, "minimiser", lambda self, lo=-np.inf, hi=np.inf: 1.1 * real(self, lo, hi)
+    )
     with pytest.raises(SolverError, match="disagree"):
         fit_spring([tr(*noisy(5_000, 4))], over_weight=3.0)
 
@@ -213,8 +226,18 @@ def test_extreme_but_valid_weights_in_closed_form():
     assert np.isfinite(fit.objective) and fit.status == "optimal"
 
 
-@pytest.mark.parametrize("weights", [[1e308, 1.0], [1e7, 1.0], [1e-300, 1.0], [-1.0, 1.0],
-                                     [float("nan"), 1.0], [float("inf"), 1.0], [0.0, 0.0]])
+@pytest.mark.parametrize(
+    "weights",
+    [
+        [1e308, 1.0],
+        [1e7, 1.0],
+        [1e-300, 1.0],
+        [-1.0, 1.0],
+        [float("nan"), 1.0],
+        [float("inf"), 1.0],
+        [0.0, 0.0],
+    ],
+)
 def test_absurd_weights_are_refused(weights):
     a, b = tr([1.0, 0.5], [2.0, 1.0]), tr([1.0, 0.5], [4.0, 2.0])
     with pytest.raises(UsageError, match="weight"):
@@ -234,6 +257,11 @@ def test_result_is_finite(angle_exp, torque_exp, W):
     theta, tau = noisy(300, 9)
     fit = fit_spring([tr(theta * 10.0**angle_exp, tau * 10.0**torque_exp)], over_weight=W)
     assert fit.status == "optimal"
-    for value in (fit.rate_nm_per_rad, fit.objective, fit.rms_residual_nm,
-                  fit.max_abs_residual_nm, fit.qp_rate_nm_per_rad):
+    for value in (
+        fit.rate_nm_per_rad,
+        fit.objective,
+        fit.rms_residual_nm,
+        fit.max_abs_residual_nm,
+        fit.qp_rate_nm_per_rad,
+    ):
         assert np.isfinite(value)

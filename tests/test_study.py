@@ -56,8 +56,9 @@ def tree(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def write_study(tree: Path, extra: str = "", drop: tuple[str, ...] = (),
-                name: str = "s.yaml") -> Path:
+def write_study(
+    tree: Path, extra: str = "", drop: tuple[str, ...] = (), name: str = "s.yaml"
+) -> Path:
     lines = [line for key, line in BASE.items() if key not in drop]
     text = "\n".join(lines) + "\n" + textwrap.dedent(extra)
     path = tree / "studies" / name
@@ -76,8 +77,15 @@ def study_error(path: Path) -> StudyError:
     return err
 
 
-def fails(tree: Path, extra: str = "", drop: tuple[str, ...] = (), *, where: str,
-          what: str, fix: str | None = None) -> StudyError:
+def fails(
+    tree: Path,
+    extra: str = "",
+    drop: tuple[str, ...] = (),
+    *,
+    where: str,
+    what: str,
+    fix: str | None = None,
+) -> StudyError:
     path = write_study(tree, extra, drop)
     err = study_error(path)
     assert err.where == f"{path}: {where}" if where else err.where == str(path), err.where
@@ -94,8 +102,9 @@ def test_small_study_resolves_relative_paths_globs_and_defaults(tree):
     assert isinstance(study, Study)
     assert study.name == "small"
     problems = tree / "problems"
-    assert study.problem_paths == tuple(sorted((problems / f"{n}.csv").resolve()
-                                               for n in ("other", "run1", "run2")))
+    assert study.problem_paths == tuple(
+        sorted((problems / f"{n}.csv").resolve() for n in ("other", "run1", "run2"))
+    )
     assert study.problem_weights == (1.0, 1.0, 1.0)
     assert [t.name for t in study.traces] == ["other", "run1", "run2"]
     assert study.catalog_paths == ((tree / "catalogs" / "parts.yaml").resolve(),)
@@ -117,7 +126,8 @@ def test_small_study_resolves_relative_paths_globs_and_defaults(tree):
 
 def test_thesis_study_with_weights_selection_and_options(tmp_path):
     path = tmp_path / "thesis.yaml"
-    path.write_text(textwrap.dedent(f"""\
+    path.write_text(
+        textwrap.dedent(f"""\
         name: thesis-48kph
         problems:
           - {THESIS_PROBLEMS}/iso3888-1_48kph_run*.csv
@@ -135,7 +145,9 @@ def test_thesis_study_with_weights_selection_and_options(tmp_path):
         search: {{method: optuna, trials: 50}}
         output: results/here
         executor: {{kind: local, workers: 4}}
-        """), encoding="utf-8")
+        """),
+        encoding="utf-8",
+    )
     study = load_study(path)
     runs = [THESIS_PROBLEMS / f"iso3888-1_48kph_run{i}.csv" for i in range(1, 5)]
     assert study.problem_paths == (*runs, THESIS_PROBLEMS / "iso3888-1_64kph_run1.csv")
@@ -150,49 +162,73 @@ def test_thesis_study_with_weights_selection_and_options(tmp_path):
     alloc = study.config.allocation
     assert (alloc.strategy, alloc.pi_max_nm2, alloc.method) == ("optimal", 1e-3, "auto")
     search = study.config.search
-    assert (search.method, search.trials, search.seed, search.sampler) == ("optuna", 50, 1,
-                                                                           "nsga2")
+    assert (search.method, search.trials, search.seed, search.sampler) == (
+        "optuna",
+        50,
+        1,
+        "nsga2",
+    )
     assert study.config.executor.kind == "local" and study.config.executor.workers == 4
     assert study.constraints["mass_kg"].max == pytest.approx(2.5)
     assert study.output_dir == tmp_path / "results" / "here"
-    table = {"pi_nm2": np.array([0.01, 0.06, np.nan, 0.05]),
-             "mass_kg": np.array([2.0, 1.0, 1.0, 2.6])}
+    table = {
+        "pi_nm2": np.array([0.01, 0.06, np.nan, 0.05]),
+        "mass_kg": np.array([2.0, 1.0, 1.0, 2.6]),
+    }
     assert study.satisfies_constraints(table).tolist() == [True, False, False, False]
 
 
 def test_yaml_numbers_as_strings_and_single_strings(tree):
-    path = write_study(tree, """\
+    path = write_study(
+        tree,
+        """\
         allocation: {strategy: optimal, pi_max_nm2: 1e-3, method: fast}
         constraints: {energy_j: {max: 2e1}, peak_motor_torque_nm: {max: "1500 mN*m"}}
-        """, drop=("allocation",))
+        """,
+        drop=("allocation",),
+    )
     study = load_study(path)
     assert study.config.allocation.pi_max_nm2 == 1e-3
     assert study.config.allocation.method == "fast"
     assert study.constraints["energy_j"].max == 20.0
     assert study.constraints["peak_motor_torque_nm"].max == pytest.approx(1.5)
-    path = write_study(tree, "problems: ../problems/run1.csv\ncatalogs: ../catalogs/parts.yaml\n",
-                       drop=("problems", "catalogs"))
+    path = write_study(
+        tree,
+        "problems: ../problems/run1.csv\ncatalogs: ../catalogs/parts.yaml\n",
+        drop=("problems", "catalogs"),
+    )
     study = load_study(path)
     assert [p.name for p in study.problem_paths] == ["run1.csv"]
 
 
 def test_same_file_same_weight_twice_is_fine(tree):
-    path = write_study(tree, "problems: [{path: ../problems/run1.csv, weight: 3}, "
-                             "{path: '../problems/run[12].csv', weight: 3}]\n",
-                       drop=("problems",))
+    path = write_study(
+        tree,
+        "problems: [{path: ../problems/run1.csv, weight: 3}, "
+        "{path: '../problems/run[12].csv', weight: 3}]\n",
+        drop=("problems",),
+    )
     study = load_study(path)
     assert [p.name for p in study.problem_paths] == ["run1.csv", "run2.csv"]
     assert study.problem_weights == (3.0, 3.0)
 
 
 def test_validate_config_without_files():
-    config = validate_study_config({"name": "x", "problems": ["a.csv"], "catalogs": ["c.yaml"],
-                                    "allocation": {"strategy": "heuristic"},
-                                    "objectives": ["pi_nm2"]}, "mem.yaml")
+    config = validate_study_config(
+        {
+            "name": "x",
+            "problems": ["a.csv"],
+            "catalogs": ["c.yaml"],
+            "allocation": {"strategy": "heuristic"},
+            "objectives": ["pi_nm2"],
+        },
+        "mem.yaml",
+    )
     assert config.design_space.motors == "all"
     with pytest.raises(StudyError, match=r"^mem.yaml: search.method: must be one of"):
-        validate_study_config({**config.model_dump(exclude_none=True),
-                               "search": {"method": "grid"}}, "mem.yaml")
+        validate_study_config(
+            {**config.model_dump(exclude_none=True), "search": {"method": "grid"}}, "mem.yaml"
+        )
 
 
 # ---------------------------------------------------------------------- file-level mistakes
@@ -209,8 +245,10 @@ def test_yaml_syntax_error_names_the_line(tree):
     assert "YAML syntax error" in err.what
 
 
-@pytest.mark.parametrize("text, what", [("", "the study file is empty"),
-                                        ("- a\n- b\n", "the top level must be a mapping")])
+@pytest.mark.parametrize(
+    "text, what",
+    [("", "the study file is empty"), ("- a\n- b\n", "the top level must be a mapping")],
+)
 def test_empty_or_not_a_mapping(tree, text, what):
     path = tree / "studies" / "bad.yaml"
     path.write_text(text, encoding="utf-8")
@@ -225,25 +263,44 @@ def test_trace_errors_propagate(tree):
 
 # ---------------------------------------------------------------------- keys
 def test_unknown_top_level_key(tree):
-    fails(tree, "objective: [pi_nm2]\n", where="", what="unknown key 'objective'",
-          fix="did you mean 'objectives'?")
+    fails(
+        tree,
+        "objective: [pi_nm2]\n",
+        where="",
+        what="unknown key 'objective'",
+        fix="did you mean 'objectives'?",
+    )
 
 
-@pytest.mark.parametrize("extra, where, what, fix", [
-    ("design_space: {motor: all}\n", "design_space", "unknown key 'motor'", "'motors'"),
-    ("search: {method: optuna, trails: 10}\n", "search", "unknown key 'trails'", "'trials'"),
-    ("constraints: {pi_nm2: {mx: 0.1}}\n", "constraints.pi_nm2", "unknown key 'mx'", "'max'"),
-    ("executor: {kind: local, worker: 2}\n", "executor", "unknown key 'worker'", "'workers'"),
-])
+@pytest.mark.parametrize(
+    "extra, where, what, fix",
+    [
+        ("design_space: {motor: all}\n", "design_space", "unknown key 'motor'", "'motors'"),
+        ("search: {method: optuna, trails: 10}\n", "search", "unknown key 'trails'", "'trials'"),
+        ("constraints: {pi_nm2: {mx: 0.1}}\n", "constraints.pi_nm2", "unknown key 'mx'", "'max'"),
+        ("executor: {kind: local, worker: 2}\n", "executor", "unknown key 'worker'", "'workers'"),
+    ],
+)
 def test_unknown_nested_key(tree, extra, where, what, fix):
     fails(tree, extra, where=where, what=what, fix=fix)
 
 
 def test_unknown_key_in_allocation_and_problem_entry(tree):
-    fails(tree, "allocation: {strategy: heuristic, pimax: 1}\n", drop=("allocation",),
-          where="allocation", what="unknown key 'pimax'")
-    fails(tree, "problems: [{path: ../problems/run1.csv, wieght: 2}]\n", drop=("problems",),
-          where="problems[0]", what="unknown key 'wieght'", fix="'weight'")
+    fails(
+        tree,
+        "allocation: {strategy: heuristic, pimax: 1}\n",
+        drop=("allocation",),
+        where="allocation",
+        what="unknown key 'pimax'",
+    )
+    fails(
+        tree,
+        "problems: [{path: ../problems/run1.csv, wieght: 2}]\n",
+        drop=("problems",),
+        where="problems[0]",
+        what="unknown key 'wieght'",
+        fix="'weight'",
+    )
 
 
 @pytest.mark.parametrize("key", ["name", "problems", "catalogs", "allocation", "objectives"])
@@ -252,8 +309,13 @@ def test_missing_required_key(tree, key):
 
 
 def test_missing_strategy(tree):
-    fails(tree, "allocation: {pi_max_nm2: 1.0e-3}\n", drop=("allocation",),
-          where="allocation", what="missing required key 'strategy'")
+    fails(
+        tree,
+        "allocation: {pi_max_nm2: 1.0e-3}\n",
+        drop=("allocation",),
+        where="allocation",
+        what="missing required key 'strategy'",
+    )
 
 
 def test_name_must_be_a_folder_name(tree):
@@ -262,66 +324,111 @@ def test_name_must_be_a_folder_name(tree):
 
 # ---------------------------------------------------------------------- paths
 def test_missing_problem_file(tree):
-    err = fails(tree, "problems: [../problems/run1.csv, ../problems/run9.csv]\n",
-                drop=("problems",), where="problems[1]",
-                what="problem file '../problems/run9.csv' not found")
+    err = fails(
+        tree,
+        "problems: [../problems/run1.csv, ../problems/run9.csv]\n",
+        drop=("problems",),
+        where="problems[1]",
+        what="problem file '../problems/run9.csv' not found",
+    )
     assert str(tree / "problems" / "run9.csv") in err.what
 
 
 def test_glob_matching_nothing(tree):
-    err = fails(tree, "problems: [../problems/*.csv, ../problems/iso*.csv]\n",
-                drop=("problems",), where="problems[1]",
-                what="problem pattern '../problems/iso*.csv' matches no file")
+    err = fails(
+        tree,
+        "problems: [../problems/*.csv, ../problems/iso*.csv]\n",
+        drop=("problems",),
+        where="problems[1]",
+        what="problem pattern '../problems/iso*.csv' matches no file",
+    )
     assert str(tree / "problems" / "iso*.csv") in err.what
 
 
 def test_missing_catalogue_file(tree):
-    fails(tree, "catalogs: [../catalogs/parts.yaml, ../catalogs/vendor.csv]\n",
-          drop=("catalogs",), where="catalogs[1]", what="catalogue file '../catalogs/vendor.csv'"
-          " not found")
+    fails(
+        tree,
+        "catalogs: [../catalogs/parts.yaml, ../catalogs/vendor.csv]\n",
+        drop=("catalogs",),
+        where="catalogs[1]",
+        what="catalogue file '../catalogs/vendor.csv' not found",
+    )
 
 
 def test_problem_path_that_is_a_directory(tree):
-    fails(tree, "problems: [../problems]\n", drop=("problems",), where="problems[0]",
-          what="is not a file")
+    fails(
+        tree,
+        "problems: [../problems]\n",
+        drop=("problems",),
+        where="problems[0]",
+        what="is not a file",
+    )
 
 
-@pytest.mark.parametrize("extra, where, what", [
-    ("problems: []\n", "problems", "is an empty list"),
-    ("problems:\n", "problems", "is empty"),
-    ("catalogs: {a: 1}\n", "catalogs", "must be a list"),
-])
+@pytest.mark.parametrize(
+    "extra, where, what",
+    [
+        ("problems: []\n", "problems", "is an empty list"),
+        ("problems:\n", "problems", "is empty"),
+        ("catalogs: {a: 1}\n", "catalogs", "must be a list"),
+    ],
+)
 def test_empty_or_wrong_path_lists(tree, extra, where, what):
     key = extra.split(":")[0]
     fails(tree, extra, drop=(key,), where=where, what=what)
 
 
 # ---------------------------------------------------------------------- weights
-@pytest.mark.parametrize("weight, what", [("0", "must be > 0"), ("-1", "must be > 0"),
-                                          ("abc", "must be a number"),
-                                          ("true", "must be a number"),
-                                          (".nan", "must be a finite number")])
+@pytest.mark.parametrize(
+    "weight, what",
+    [
+        ("0", "must be > 0"),
+        ("-1", "must be > 0"),
+        ("abc", "must be a number"),
+        ("true", "must be a number"),
+        (".nan", "must be a finite number"),
+    ],
+)
 def test_bad_weight(tree, weight, what):
-    fails(tree, f"problems: [{{path: ../problems/run1.csv, weight: {weight}}}]\n",
-          drop=("problems",), where="problems[0].weight", what=what)
+    fails(
+        tree,
+        f"problems: [{{path: ../problems/run1.csv, weight: {weight}}}]\n",
+        drop=("problems",),
+        where="problems[0].weight",
+        what=what,
+    )
 
 
 def test_two_weights_for_one_file(tree):
-    err = fails(tree, "problems: ['../problems/*.csv', {path: ../problems/run2.csv, weight: 2}]"
-                "\n", drop=("problems",), where="problems[1]",
-                what="is matched by problems[0] with weight 1 and by problems[1] with weight 2")
+    err = fails(
+        tree,
+        "problems: ['../problems/*.csv', {path: ../problems/run2.csv, weight: 2}]\n",
+        drop=("problems",),
+        where="problems[1]",
+        what="is matched by problems[0] with weight 1 and by problems[1] with weight 2",
+    )
     assert "run2.csv" in err.what
 
 
 def test_problem_entry_of_wrong_type(tree):
-    fails(tree, "problems: [12]\n", drop=("problems",), where="problems[0]",
-          what="a problem must be a path or glob")
+    fails(
+        tree,
+        "problems: [12]\n",
+        drop=("problems",),
+        where="problems[0]",
+        what="a problem must be a path or glob",
+    )
 
 
 # ---------------------------------------------------------------------- design space
 def test_unknown_id_lists_close_ids(tree):
-    fails(tree, "design_space: {motors: [M1, M3]}\n", where="design_space.motors[1]",
-          what="unknown motor id 'M3'", fix="known motors in")
+    fails(
+        tree,
+        "design_space: {motors: [M1, M3]}\n",
+        where="design_space.motors[1]",
+        what="unknown motor id 'M3'",
+        fix="known motors in",
+    )
     err = study_error(write_study(tree, "design_space: {motors: [M1, M22]}\n"))
     listed = err.fix.split(": ", 1)[1].split(", ")
     # every known motor is listed, the closest to the unknown id first
@@ -329,170 +436,279 @@ def test_unknown_id_lists_close_ids(tree):
 
 
 def test_id_of_another_kind(tree):
-    fails(tree, "design_space: {brakes: [M1]}\n", where="design_space.brakes[0]",
-          what="'M1' is a motor, not a brake", fix="design_space.motors")
+    fails(
+        tree,
+        "design_space: {brakes: [M1]}\n",
+        where="design_space.brakes[0]",
+        what="'M1' is a motor, not a brake",
+        fix="design_space.motors",
+    )
 
 
 def test_id_listed_twice(tree):
-    fails(tree, "design_space: {motors: [M1, M1]}\n", where="design_space.motors[1]",
-          what="motor id 'M1' is listed twice")
+    fails(
+        tree,
+        "design_space: {motors: [M1, M1]}\n",
+        where="design_space.motors[1]",
+        what="motor id 'M1' is listed twice",
+    )
 
 
 def test_bad_selection_word(tree):
-    fails(tree, "design_space: {motors: some}\n", where="design_space.motors",
-          what="must be all, none or a list of motor ids")
+    fails(
+        tree,
+        "design_space: {motors: some}\n",
+        where="design_space.motors",
+        what="must be all, none or a list of motor ids",
+    )
 
 
-@pytest.mark.parametrize("space", ["{springs: none, brakes: none, motors: none}",
-                                   "{springs: [], brakes: [], motors: []}",
-                                   "{springs: none, brakes: [], motors: none}"])
+@pytest.mark.parametrize(
+    "space",
+    [
+        "{springs: none, brakes: none, motors: none}",
+        "{springs: [], brakes: [], motors: []}",
+        "{springs: none, brakes: [], motors: none}",
+    ],
+)
 def test_empty_design_space(tree, space):
-    fails(tree, f"design_space: {space}\n", where="design_space",
-          what="the design space has no design", fix="allow at least one")
+    fails(
+        tree,
+        f"design_space: {space}\n",
+        where="design_space",
+        what="the design space has no design",
+        fix="allow at least one",
+    )
 
 
 def test_all_of_a_kind_the_catalogues_lack_counts_as_empty(tree):
     (tree / "catalogs" / "springs_only.yaml").write_text(
-        "springs:\n  - {id: K, rate_nm_per_rad: 1, mass_kg: 0, cost_usd: 0}\n", encoding="utf-8")
-    err = fails(tree, "catalogs: [../catalogs/springs_only.yaml]\ndesign_space: {springs: none}\n",
-                drop=("catalogs",), where="design_space", what="the design space has no design")
+        "springs:\n  - {id: K, rate_nm_per_rad: 1, mass_kg: 0, cost_usd: 0}\n", encoding="utf-8"
+    )
+    err = fails(
+        tree,
+        "catalogs: [../catalogs/springs_only.yaml]\ndesign_space: {springs: none}\n",
+        drop=("catalogs",),
+        where="design_space",
+        what="the design space has no design",
+    )
     assert "brakes: all, but the catalogues have no brakes" in err.what
 
 
-@pytest.mark.parametrize("rates, where, what", [
-    ("[5, -1]", "design_space.spring_rates_nm_per_rad[1]", "must be a spring rate > 0"),
-    ("[5, '2 m']", "design_space.spring_rates_nm_per_rad[1]", "cannot be converted"),
-    ("[5, 5.0]", "design_space.spring_rates_nm_per_rad[1]", "repeats an earlier rate"),
-])
+@pytest.mark.parametrize(
+    "rates, where, what",
+    [
+        ("[5, -1]", "design_space.spring_rates_nm_per_rad[1]", "must be a spring rate > 0"),
+        ("[5, '2 m']", "design_space.spring_rates_nm_per_rad[1]", "cannot be converted"),
+        ("[5, 5.0]", "design_space.spring_rates_nm_per_rad[1]", "repeats an earlier rate"),
+    ],
+)
 def test_bad_spring_rates(tree, rates, where, what):
     fails(tree, f"design_space: {{spring_rates_nm_per_rad: {rates}}}\n", where=where, what=what)
 
 
 def test_spring_rates_only(tree):
-    study = load_study(write_study(tree, "design_space: {springs: none, brakes: none, motors: "
-                                         "none, spring_rates_nm_per_rad: [2.5]}\n"))
+    study = load_study(
+        write_study(
+            tree,
+            "design_space: {springs: none, brakes: none, motors: "
+            "none, spring_rates_nm_per_rad: [2.5]}\n",
+        )
+    )
     assert study.spring_ids == ("rate-2.5",) and study.n_designs == 1
 
 
 # ---------------------------------------------------------------------- objectives, constraints
 def test_unknown_objective_suggests_close_metric(tree):
-    fails(tree, "objectives: [cost_usd, energy]\n", drop=("objectives",), where="objectives[1]",
-          what="unknown metric 'energy'", fix="did you mean 'energy_j'")
+    fails(
+        tree,
+        "objectives: [cost_usd, energy]\n",
+        drop=("objectives",),
+        where="objectives[1]",
+        what="unknown metric 'energy'",
+        fix="did you mean 'energy_j'",
+    )
 
 
 def test_duplicate_objective(tree):
-    fails(tree, "objectives: [cost_usd, cost_usd]\n", drop=("objectives",),
-          where="objectives[1]", what="listed twice")
+    fails(
+        tree,
+        "objectives: [cost_usd, cost_usd]\n",
+        drop=("objectives",),
+        where="objectives[1]",
+        what="listed twice",
+    )
 
 
 def test_empty_objectives(tree):
-    fails(tree, "objectives: []\n", drop=("objectives",), where="objectives",
-          what="is an empty list")
+    fails(
+        tree, "objectives: []\n", drop=("objectives",), where="objectives", what="is an empty list"
+    )
 
 
 def test_unknown_constraint_metric(tree):
-    fails(tree, "constraints: {pi: {max: 1}}\n", where="constraints.pi",
-          what="unknown metric 'pi'", fix="'pi_nm2'")
+    fails(
+        tree,
+        "constraints: {pi: {max: 1}}\n",
+        where="constraints.pi",
+        what="unknown metric 'pi'",
+        fix="'pi_nm2'",
+    )
 
 
-@pytest.mark.parametrize("bound, where, what", [
-    ("{min: 2, max: 1}", "constraints.pi_nm2", "impossible constraint: min 2 > max 1"),
-    ("{}", "constraints.pi_nm2", "a constraint needs min, max or both"),
-    ("{max: abc}", "constraints.pi_nm2.max", "must be a number"),
-    ("0.05", "constraints.pi_nm2", "must be a bound"),
-    ("{max: -1}", "constraints.pi_nm2.max", "pi_nm2 is never negative"),
-])
+@pytest.mark.parametrize(
+    "bound, where, what",
+    [
+        ("{min: 2, max: 1}", "constraints.pi_nm2", "impossible constraint: min 2 > max 1"),
+        ("{}", "constraints.pi_nm2", "a constraint needs min, max or both"),
+        ("{max: abc}", "constraints.pi_nm2.max", "must be a number"),
+        ("0.05", "constraints.pi_nm2", "must be a bound"),
+        ("{max: -1}", "constraints.pi_nm2.max", "pi_nm2 is never negative"),
+    ],
+)
 def test_bad_bounds(tree, bound, where, what):
     fails(tree, f"constraints: {{pi_nm2: {bound}}}\n", where=where, what=what)
 
 
 def test_share_above_100_percent(tree):
-    fails(tree, "constraints: {motor_on_pct: {min: 120}}\n", where="constraints.motor_on_pct.min",
-          what="at most 100 %")
+    fails(
+        tree,
+        "constraints: {motor_on_pct: {min: 120}}\n",
+        where="constraints.motor_on_pct.min",
+        what="at most 100 %",
+    )
 
 
 def test_cost_max_below_the_cheapest_design(tree):
     # the cheapest non-empty design is the spring alone, USD 1
-    fails(tree, "constraints: {cost_usd: {max: 0.5}}\n", where="constraints.cost_usd.max",
-          what="below the cheapest design, 1 USD (S1 alone)", fix="at least 1")
+    fails(
+        tree,
+        "constraints: {cost_usd: {max: 0.5}}\n",
+        where="constraints.cost_usd.max",
+        what="below the cheapest design, 1 USD (S1 alone)",
+        fix="at least 1",
+    )
 
 
 def test_mass_max_below_the_lightest_design(tree):
-    fails(tree, "design_space: {springs: none}\nconstraints: {mass_kg: {max: 0.9}}\n",
-          where="constraints.mass_kg.max", what="below the lightest design, 1 kg")
+    fails(
+        tree,
+        "design_space: {springs: none}\nconstraints: {mass_kg: {max: 0.9}}\n",
+        where="constraints.mass_kg.max",
+        what="below the lightest design, 1 kg",
+    )
 
 
 def test_cost_min_above_the_dearest_design(tree):
     # S1 + B1 + M2 = 171 USD
-    fails(tree, "constraints: {cost_usd: {min: 200}}\n", where="constraints.cost_usd.min",
-          what="above the dearest design, 171 USD")
+    fails(
+        tree,
+        "constraints: {cost_usd: {min: 200}}\n",
+        where="constraints.cost_usd.min",
+        what="above the dearest design, 171 USD",
+    )
 
 
 def test_cost_range_between_designs(tree):
     # totals: 1, 20, 21, 100, 101, 120, 121, 150, 151, 170, 171
-    fails(tree, "constraints: {cost_usd: {min: 30, max: 90}}\n", where="constraints.cost_usd",
-          what="no design has 30 <= cost_usd <= 90; the nearest designs have 21 and 100")
+    fails(
+        tree,
+        "constraints: {cost_usd: {min: 30, max: 90}}\n",
+        where="constraints.cost_usd",
+        what="no design has 30 <= cost_usd <= 90; the nearest designs have 21 and 100",
+    )
 
 
 def test_cost_bounds_that_designs_meet_exactly(tree):
     for bound in ("{max: 1}", "{min: 171}", "{min: 121, max: 121}", "{min: 20, max: 20}"):
         load_study(write_study(tree, f"constraints: {{cost_usd: {bound}}}\n"))
     # the empty design (cost 0) is excluded: min 0 max 0 is impossible without free parts
-    fails(tree, "constraints: {cost_usd: {max: 0}}\n", where="constraints.cost_usd.max",
-          what="below the cheapest design")
+    fails(
+        tree,
+        "constraints: {cost_usd: {max: 0}}\n",
+        where="constraints.cost_usd.max",
+        what="below the cheapest design",
+    )
 
 
 # ---------------------------------------------------------------------- allocation, search, executor
-@pytest.mark.parametrize("alloc, where, what", [
-    ("{strategy: heuristic, pi_max_nm2: 1.0e-3}", "allocation.pi_max_nm2",
-     "pi_max_nm2 applies only to strategy: optimal"),
-    ("{strategy: heuristic, method: fast}", "allocation.method",
-     "method applies only to strategy: optimal"),
-    ("{strategy: best}", "allocation.strategy", "must be one of 'heuristic' or 'optimal'"),
-    ("{strategy: optimal, pi_max_nm2: -1}", "allocation.pi_max_nm2", "must be >= 0"),
-    ("{strategy: optimal, method: ipopt}", "allocation.method", "must be one of"),
-    ("optimal", "allocation", "must be a mapping"),
-])
+@pytest.mark.parametrize(
+    "alloc, where, what",
+    [
+        (
+            "{strategy: heuristic, pi_max_nm2: 1.0e-3}",
+            "allocation.pi_max_nm2",
+            "pi_max_nm2 applies only to strategy: optimal",
+        ),
+        (
+            "{strategy: heuristic, method: fast}",
+            "allocation.method",
+            "method applies only to strategy: optimal",
+        ),
+        ("{strategy: best}", "allocation.strategy", "must be one of 'heuristic' or 'optimal'"),
+        ("{strategy: optimal, pi_max_nm2: -1}", "allocation.pi_max_nm2", "must be >= 0"),
+        ("{strategy: optimal, method: ipopt}", "allocation.method", "must be one of"),
+        ("optimal", "allocation", "must be a mapping"),
+    ],
+)
 def test_bad_allocation(tree, alloc, where, what):
     fails(tree, f"allocation: {alloc}\n", drop=("allocation",), where=where, what=what)
 
 
-@pytest.mark.parametrize("search, where, what", [
-    ("{method: grid}", "search.method", "must be one of 'exhaustive' or 'optuna', got 'grid'"),
-    ("{method: optuna, trials: 0}", "search.trials", "must be > 0, got 0"),
-    ("{method: optuna, trials: -5}", "search.trials", "must be > 0"),
-    ("{method: optuna, trials: 2.5}", "search.trials", "must be a whole number"),
-    ("{method: optuna}", "search", "missing required key 'trials'"),
-    ("{method: exhaustive, trials: 10}", "search.trials", "trials applies only to method: optuna"),
-    ("{method: optuna, trials: 10, sampler: cmaes}", "search.sampler", "must be one of"),
-    ("{method: optuna, trials: 10, seed: -1}", "search.seed", "must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "search, where, what",
+    [
+        ("{method: grid}", "search.method", "must be one of 'exhaustive' or 'optuna', got 'grid'"),
+        ("{method: optuna, trials: 0}", "search.trials", "must be > 0, got 0"),
+        ("{method: optuna, trials: -5}", "search.trials", "must be > 0"),
+        ("{method: optuna, trials: 2.5}", "search.trials", "must be a whole number"),
+        ("{method: optuna}", "search", "missing required key 'trials'"),
+        (
+            "{method: exhaustive, trials: 10}",
+            "search.trials",
+            "trials applies only to method: optuna",
+        ),
+        ("{method: optuna, trials: 10, sampler: cmaes}", "search.sampler", "must be one of"),
+        ("{method: optuna, trials: 10, seed: -1}", "search.seed", "must be >= 0"),
+    ],
+)
 def test_bad_search(tree, search, where, what):
     fails(tree, f"search: {search}\n", where=where, what=what)
 
 
 def test_optuna_options(tree):
-    study = load_study(write_study(tree, "search: {method: optuna, trials: 7, seed: 3, "
-                                         "sampler: tpe}\n"))
-    assert (study.config.search.trials, study.config.search.seed,
-            study.config.search.sampler) == (7, 3, "tpe")
+    study = load_study(
+        write_study(tree, "search: {method: optuna, trials: 7, seed: 3, sampler: tpe}\n")
+    )
+    assert (study.config.search.trials, study.config.search.seed, study.config.search.sampler) == (
+        7,
+        3,
+        "tpe",
+    )
 
 
-@pytest.mark.parametrize("executor, where, what", [
-    ("{kind: local, workers: 0}", "executor.workers", "must be > 0"),
-    ("{kind: dask}", "executor", "missing required key 'scheduler'"),
-    ("{kind: dask, scheduler: localhost}", "executor.scheduler", "tcp://host:port"),
-    ("{kind: dask, scheduler: 'tcp://h:8786', workers: 2}", "executor.workers",
-     "workers applies only to kind: local"),
-    ("{kind: slurm}", "executor.kind", "must be one of"),
-])
+@pytest.mark.parametrize(
+    "executor, where, what",
+    [
+        ("{kind: local, workers: 0}", "executor.workers", "must be > 0"),
+        ("{kind: dask}", "executor", "missing required key 'scheduler'"),
+        ("{kind: dask, scheduler: localhost}", "executor.scheduler", "tcp://host:port"),
+        (
+            "{kind: dask, scheduler: 'tcp://h:8786', workers: 2}",
+            "executor.workers",
+            "workers applies only to kind: local",
+        ),
+        ("{kind: slurm}", "executor.kind", "must be one of"),
+    ],
+)
 def test_bad_executor(tree, executor, where, what):
     fails(tree, f"executor: {executor}\n", where=where, what=what)
 
 
 def test_dask_executor(tree):
-    study = load_study(write_study(tree, "executor: {kind: dask, scheduler: 'tcp://10.0.0.5:8786'}"
-                                         "\n"))
+    study = load_study(
+        write_study(tree, "executor: {kind: dask, scheduler: 'tcp://10.0.0.5:8786'}\n")
+    )
     assert study.config.executor.scheduler == "tcp://10.0.0.5:8786"
 
 
@@ -510,7 +726,8 @@ def test_satisfies_constraints_on_a_dataframe(tree):
     free = load_study(write_study(tree))
     assert free.satisfies_constraints(table).tolist() == [True, True, True]
     assert free.satisfies_constraints({"cost_usd": [1.0, 2.0]}).tolist() == [True, True]
-    bounded = load_study(write_study(tree, "constraints: {cost_usd: {min: 20, max: 100}, "
-                                           "energy_j: {max: 5}}\n"))
+    bounded = load_study(
+        write_study(tree, "constraints: {cost_usd: {min: 20, max: 100}, energy_j: {max: 5}}\n")
+    )
     assert bounded.satisfies_constraints(table).tolist() == [False, False, False]
     assert bounded.constraints["cost_usd"].describe("cost_usd") == "20 <= cost_usd <= 100"

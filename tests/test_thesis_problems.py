@@ -20,8 +20,9 @@ from sbwopt.manoeuvre.thesis import (
 from sbwopt.trace import load_trace
 from sbwopt.vehicle import load_vehicle
 
-COLUMNS = "time_s,steer_angle_rad,steer_rate_rad_s,torque_nm,speed_m_s,lat_accel_m_s2," \
-          "yaw_rate_rad_s"
+COLUMNS = (
+    "time_s,steer_angle_rad,steer_rate_rad_s,torque_nm,speed_m_s,lat_accel_m_s2,yaw_rate_rad_s"
+)
 
 
 @pytest.fixture(scope="module")
@@ -87,8 +88,9 @@ def test_regenerating_a_run_reproduces_its_file_to_the_stored_precision(folder):
     assert regeneration_mismatch(stored, fresh) is None
     # the file keeps 10 significant digits: far tighter than any model change
     for key, val in stored.channels().items():
-        np.testing.assert_allclose(val, fresh.channels()[key], rtol=1e-9,
-                                   atol=1e-9 * np.max(np.abs(val)))
+        np.testing.assert_allclose(
+            val, fresh.channels()[key], rtol=1e-9, atol=1e-9 * np.max(np.abs(val))
+        )
 
 
 def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_path, capsys):
@@ -96,11 +98,28 @@ def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_pa
     shipped, mine = load_vehicle(vehicle_file), thesis_vehicle()
     assert shipped.assist == mine.assist and shipped.friction == mine.friction
     skip = {"name", "source", "notes"}
-    assert {k: v for k, v in shipped.model_dump().items() if k not in skip} == \
-        {k: v for k, v in mine.model_dump().items() if k not in skip}
+    assert {k: v for k, v in shipped.model_dump().items() if k not in skip} == {
+        k: v for k, v in mine.model_dump().items() if k not in skip
+    }
     out = tmp_path / "run.csv"
-    assert main(["simulate", "--manoeuvre", "highway-lane-change", "--speed-kph", "97",
-                 "--seed", "3", "--vehicle", str(vehicle_file), "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--manoeuvre",
+                "highway-lane-change",
+                "--speed-kph",
+                "97",
+                "--seed",
+                "3",
+                "--vehicle",
+                str(vehicle_file),
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     shipped = load_trace(folder / "highway-lane-change_97kph_run3.csv")
     assert regeneration_mismatch(load_trace(out), shipped) is None
@@ -124,8 +143,7 @@ def _rewrite(path, transform):
     cols = {k: transform(k, np.asarray(v, float)) for k, v in tr.channels().items()}
     head = ",".join(cols)
     rows = np.column_stack(list(cols.values()))
-    path.write_text(head + "\n" + "\n".join(",".join(f"{x:.17g}" for x in r) for r in rows)
-                    + "\n")
+    path.write_text(head + "\n" + "\n".join(",".join(f"{x:.17g}" for x in r) for r in rows) + "\n")
 
 
 def test_problems_check_accepts_last_digit_drift_of_newer_libraries(folder, tmp_path, capsys):
@@ -134,8 +152,9 @@ def test_problems_check_accepts_last_digit_drift_of_newer_libraries(folder, tmp_
     _copy_set(folder, tmp_path)
     rng = np.random.default_rng(0)
     victim = tmp_path / THESIS_RUNS[2].filename
-    _rewrite(victim, lambda k, v: v if k == "time_s" else
-             v * (1 + 3e-11 * rng.standard_normal(v.shape)))
+    _rewrite(
+        victim, lambda k, v: v if k == "time_s" else v * (1 + 3e-11 * rng.standard_normal(v.shape))
+    )
     assert victim.read_bytes() != (folder / THESIS_RUNS[2].filename).read_bytes()
     assert main(["problems", "thesis", "--check", str(tmp_path)]) == 0
     capsys.readouterr()
@@ -147,8 +166,12 @@ def test_problems_check_finds_a_changed_file(folder, tmp_path, capsys):
     # one torque sample moved by 1e-6 relative: a thousand times the tolerance
     tr = load_trace(victim)
     i = int(np.argmax(np.abs(tr.torque_nm)))
-    _rewrite(victim, lambda k, v: np.where(np.arange(v.size) == i, v * (1 + 1e-6), v)
-             if k == "torque_nm" else v)
+    _rewrite(
+        victim,
+        lambda k, v: (
+            np.where(np.arange(v.size) == i, v * (1 + 1e-6), v) if k == "torque_nm" else v
+        ),
+    )
     assert main(["problems", "thesis", "--check", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert f"error: {victim}: differs from a fresh generation: torque_nm at sample {i + 1}" in err
@@ -167,13 +190,24 @@ def test_regeneration_mismatch_scales_to_each_channel():
     from sbwopt.trace import Trace
 
     t = np.arange(5) * 0.01
-    base = Trace.from_arrays(t, np.array([0.0, 0.1, 0.2, 0.1, 0.0]),
-                             np.array([1.0, -2.0, 0.0, 2.0, 4.0]), name="a")
+    base = Trace.from_arrays(
+        t, np.array([0.0, 0.1, 0.2, 0.1, 0.0]), np.array([1.0, -2.0, 0.0, 2.0, 4.0]), name="a"
+    )
     # 1e-10 of the channel's largest value on a zero sample is round-off, 1e-8 is not
-    near = Trace.from_arrays(t, base.steer_angle_rad, base.torque_nm + [0, 0, 4e-10, 0, 0],
-                             base.steer_rate_rad_s, name="b")
-    far = Trace.from_arrays(t, base.steer_angle_rad, base.torque_nm + [0, 0, 4e-8, 0, 0],
-                            base.steer_rate_rad_s, name="c")
+    near = Trace.from_arrays(
+        t,
+        base.steer_angle_rad,
+        base.torque_nm + [0, 0, 4e-10, 0, 0],
+        base.steer_rate_rad_s,
+        name="b",
+    )
+    far = Trace.from_arrays(
+        t,
+        base.steer_angle_rad,
+        base.torque_nm + [0, 0, 4e-8, 0, 0],
+        base.steer_rate_rad_s,
+        name="c",
+    )
     assert regeneration_mismatch(near, base) is None
     assert regeneration_mismatch(far, base).startswith("torque_nm at sample 3 is 4e-08")
 
@@ -189,8 +223,7 @@ def test_the_assist_is_what_brings_the_torque_down(folder):
     run = THESIS_RUNS[0]
     bare = thesis_trace(run, thesis_vehicle().with_assist(False))
     assisted = load_trace(folder / run.filename)
-    np.testing.assert_allclose(bare.lat_accel_m_s2, assisted.lat_accel_m_s2, rtol=1e-9,
-                               atol=1e-9)
+    np.testing.assert_allclose(bare.lat_accel_m_s2, assisted.lat_accel_m_s2, rtol=1e-9, atol=1e-9)
     assert measure(bare).peak_torque_nm > 5.5 > measure(assisted).peak_torque_nm
 
 
@@ -202,8 +235,11 @@ def test_docs_show_the_calibration_of_the_shipped_set(root, folder):
     from sbwopt.report.thesis_tables import fidelity, thesis_tables
 
     doc = (root / "docs/problems.md").read_text()
-    block = re.search("<!-- BEGIN sbwopt problems calibrate -->\n(.*?)"
-                      "<!-- END sbwopt problems calibrate -->", doc, re.S)
+    block = re.search(
+        "<!-- BEGIN sbwopt problems calibrate -->\n(.*?)<!-- END sbwopt problems calibrate -->",
+        doc,
+        re.S,
+    )
     assert block is not None
     cat = load_catalogs([root / "catalogs/thesis.yaml"])
     fid = fidelity(thesis_tables(sorted(folder.glob("*.csv")), catalog=cat))

@@ -22,8 +22,15 @@ def tables(request):
 def test_costs_and_weights_are_the_thesis_arithmetic(tables):
     # Table 8 cost row; weights 0.50/1.12/2.50/1.62/2.26/(1.12 + 1.76)/2.67 (thesis: 2.92, a slip)
     t = tables.tables[0]
-    assert [t.metrics[c.short].cost_usd for c in THESIS_CONFIGURATIONS] == \
-        [1.0, 50.0, 300.0, 51.0, 251.0, 300.0, 251.0]
+    assert [t.metrics[c.short].cost_usd for c in THESIS_CONFIGURATIONS] == [
+        1.0,
+        50.0,
+        300.0,
+        51.0,
+        251.0,
+        300.0,
+        251.0,
+    ]
     masses = [t.metrics[c.short].mass_kg for c in THESIS_CONFIGURATIONS]
     assert masses == pytest.approx([0.50, 1.12, 2.50, 1.62, 2.26, 2.88, 2.67])
 
@@ -32,8 +39,12 @@ def test_brake_share_does_not_depend_on_the_motor(tables):
     # thesis Tables 8–10: the brake columns of B equal B+M, and S+B equal S+B+M
     for t in tables.tables:
         for a, b in (("B", "B+M"), ("S+B", "S+B+M")):
-            for name in ("peak_brake_torque_nm", "peak_brake_current_a", "brake_energy_j",
-                         "brake_on_pct"):
+            for name in (
+                "peak_brake_torque_nm",
+                "peak_brake_current_a",
+                "brake_energy_j",
+                "brake_on_pct",
+            ):
                 assert getattr(t.metrics[a], name) == getattr(t.metrics[b], name)
 
 
@@ -56,12 +67,23 @@ def test_group_by_speed_needs_a_tag(tmp_path):
         group_by_speed([tmp_path / "run.csv"])
 
 
-@pytest.mark.parametrize("marker, extra", [
-    ("sbwopt thesis-tables", []),
-    ("sbwopt thesis-tables poly5", ["--catalog", "catalogs/thesis.yaml", "--catalog",
-                                     "catalogs/thesis-poly5.yaml", "--brake",
-                                     "LORD-RD-2069-01-poly5"]),
-])
+@pytest.mark.parametrize(
+    "marker, extra",
+    [
+        ("sbwopt thesis-tables", []),
+        (
+            "sbwopt thesis-tables poly5",
+            [
+                "--catalog",
+                "catalogs/thesis.yaml",
+                "--catalog",
+                "catalogs/thesis-poly5.yaml",
+                "--brake",
+                "LORD-RD-2069-01-poly5",
+            ],
+        ),
+    ],
+)
 def test_docs_hold_the_current_output(root, capsys, monkeypatch, marker, extra):
     from sbwopt.cli import main
 
@@ -69,8 +91,9 @@ def test_docs_hold_the_current_output(root, capsys, monkeypatch, marker, extra):
     assert main(["thesis-tables", *extra]) == 0
     out = capsys.readouterr().out
     doc = (root / "docs/thesis-tables.md").read_text()
-    block = re.search(f"<!-- BEGIN {re.escape(marker)} -->\n(.*?)<!-- END {re.escape(marker)} -->",
-                      doc, re.S)
+    block = re.search(
+        f"<!-- BEGIN {re.escape(marker)} -->\n(.*?)<!-- END {re.escape(marker)} -->", doc, re.S
+    )
     assert block is not None
     assert block.group(1) == out, "regenerate docs/thesis-tables.md from `sbwopt thesis-tables`"
 

@@ -70,8 +70,10 @@ def test_default_vehicle_file_matches_the_code(root, car):
     assert from_file.assist == car.assist
 
 
-@pytest.mark.parametrize("kph, expected", [(30, 375.0), (48, 375.0), (64, 375.0),
-                                           (80.5, 437.5), (97, 500.0), (130, 500.0)])
+@pytest.mark.parametrize(
+    "kph, expected",
+    [(30, 375.0), (48, 375.0), (64, 375.0), (80.5, 437.5), (97, 500.0), (130, 500.0)],
+)
 def test_steering_damping_is_linear_in_speed_between_64_and_97_kph(car, kph, expected):
     assert car.steering_damping_nm_s_per_rad(kph_to_m_s(kph)) == pytest.approx(expected)
 
@@ -174,8 +176,7 @@ def test_open_loop_matches_an_ode_solver_for_a_piecewise_linear_angle(car):
     def rhs(tt, x):
         return ss.vehicle_matrix @ x + ss.steer_column * np.interp(tt, t, theta)
 
-    sol = solve_ivp(rhs, (t[0], t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-9,
-                    max_step=0.02)
+    sol = solve_ivp(rhs, (t[0], t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-11, atol=1e-9, max_step=0.02)
     resp = respond(car, t, theta, u)
     np.testing.assert_allclose(resp.lateral_momentum_kg_m_s, sol.y[0], atol=1e-5)
     np.testing.assert_allclose(resp.yaw_momentum_kg_m2_s, sol.y[1], atol=1e-5)
@@ -187,8 +188,9 @@ def test_run_starting_off_centre_starts_in_its_steady_state(car):
     resp = respond(car, t, theta, kph_to_m_s(48))
     assert np.ptp(resp.lat_accel_m_s2) < 1e-9
     assert resp.lat_accel_m_s2[0] == pytest.approx(
-        steady_state(car, kph_to_m_s(48)).lat_accel_per_handwheel_angle_m_s2_per_rad
-        * theta[0], rel=1e-9)
+        steady_state(car, kph_to_m_s(48)).lat_accel_per_handwheel_angle_m_s2_per_rad * theta[0],
+        rel=1e-9,
+    )
 
 
 def test_torque_formula_terms_on_a_hand_case(car):
@@ -208,8 +210,11 @@ def test_trace_torque_is_eq_11_of_its_own_channels(car):
     theta = np.deg2rad(15.0) * np.sin(2 * np.pi * 0.4 * t)
     resp = respond(car, t, theta, u)
     g = 1 / 16
-    expected = ((0.088 + g**2 * 1.91) * resp.steer_accel_rad_s2
-                + g**2 * 500.0 * resp.steer_rate_rad_s + g * 0.047 * resp.front_force_n)
+    expected = (
+        (0.088 + g**2 * 1.91) * resp.steer_accel_rad_s2
+        + g**2 * 500.0 * resp.steer_rate_rad_s
+        + g * 0.047 * resp.front_force_n
+    )
     np.testing.assert_array_equal(resp.torque_nm, expected)
     np.testing.assert_array_equal(resp.steer_rate_rad_s, np.gradient(theta, 0.01, edge_order=2))
 
@@ -218,9 +223,15 @@ def test_simulate_open_loop_returns_a_trace_with_vehicle_channels(car):
     t = np.arange(0.0, 3.0, 0.01)
     trace = simulate_open_loop(car, t, 0.3 * np.sin(t), 15.0, name="sine")
     assert trace.name == "sine"
-    assert list(trace.channels()) == ["time_s", "steer_angle_rad", "steer_rate_rad_s",
-                                      "torque_nm", "speed_m_s", "lat_accel_m_s2",
-                                      "yaw_rate_rad_s"]
+    assert list(trace.channels()) == [
+        "time_s",
+        "steer_angle_rad",
+        "steer_rate_rad_s",
+        "torque_nm",
+        "speed_m_s",
+        "lat_accel_m_s2",
+        "yaw_rate_rad_s",
+    ]
     assert np.all(trace.speed_m_s == 15.0)
 
 
@@ -243,8 +254,13 @@ def sine_run(vehicle, kph=48):
 
 
 def test_assist_off_is_the_reference_bit_for_bit(car):
-    tuned_but_off = car.model_copy(update={"assist": HydraulicAssist(
-        enabled=False, valve_saturation_torque_nm=3.0, boost_exponent=1.5)})
+    tuned_but_off = car.model_copy(
+        update={
+            "assist": HydraulicAssist(
+                enabled=False, valve_saturation_torque_nm=3.0, boost_exponent=1.5
+            )
+        }
+    )
     ref, off = sine_run(car), sine_run(tuned_but_off)
     np.testing.assert_array_equal(ref.torque_nm, off.torque_nm)
     np.testing.assert_array_equal(ref.lat_accel_m_s2, off.lat_accel_m_s2)
@@ -263,8 +279,9 @@ def test_assist_lightens_the_torque_but_not_the_vehicle(car):
     # the handwheel inertia stays on the driver's side of the torsion bar
     bar = on.torque_nm - on.torque.handwheel_inertia_nm
     assist = car.with_assist(True).assist
-    np.testing.assert_allclose(bar + assist.assist_torque_nm(bar, kph_to_m_s(48)),
-                               on.torque.load_nm, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        bar + assist.assist_torque_nm(bar, kph_to_m_s(48)), on.torque.load_nm, rtol=0, atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("exponent", [1.0, 2.5, 3.5, 6.0])
@@ -272,8 +289,7 @@ def test_boost_curve_inverse_is_exact_and_odd(exponent):
     assist = HydraulicAssist(enabled=True, boost_exponent=exponent, speed_gain_min=0.4)
     load = np.linspace(-120.0, 120.0, 2001)
     bar = assist.bar_torque_nm(load, 25.0)
-    np.testing.assert_allclose(bar + assist.assist_torque_nm(bar, 25.0), load, rtol=0,
-                               atol=1e-12)
+    np.testing.assert_allclose(bar + assist.assist_torque_nm(bar, 25.0), load, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(bar, -assist.bar_torque_nm(-load, 25.0))
     assert np.all(np.diff(bar) > 0)
 
@@ -293,8 +309,13 @@ def write(tmp_path, text):
 
 
 def test_vehicle_file_overrides_and_accepts_quantity_strings(tmp_path):
-    car = load_vehicle(write(tmp_path, 'mass_kg: "2800 lb"\nsteering_ratio: 18\n'
-                                       'assist: {enabled: true, relief_pressure_pa: "80 bar"}\n'))
+    car = load_vehicle(
+        write(
+            tmp_path,
+            'mass_kg: "2800 lb"\nsteering_ratio: 18\n'
+            'assist: {enabled: true, relief_pressure_pa: "80 bar"}\n',
+        )
+    )
     assert car.mass_kg == pytest.approx(1270.06, abs=0.01)
     assert car.steering_ratio == 18.0
     assert car.assist.enabled and car.assist.relief_pressure_pa == pytest.approx(8e6)
@@ -327,9 +348,14 @@ def test_negative_mass_names_the_rule_and_value(tmp_path):
     assert "got -1270" in str(exc.value)
 
 
-@pytest.mark.parametrize("value, words", [("'12 parsecs'", "cannot be converted to kg"),
-                                          ("'heavy kg'", "cannot parse quantity"),
-                                          ("'1270 m'", "cannot be converted to kg")])
+@pytest.mark.parametrize(
+    "value, words",
+    [
+        ("'12 parsecs'", "cannot be converted to kg"),
+        ("'heavy kg'", "cannot parse quantity"),
+        ("'1270 m'", "cannot be converted to kg"),
+    ],
+)
 def test_bad_quantity_string(tmp_path, value, words):
     path = write(tmp_path, f"mass_kg: {value}\n")
     with pytest.raises(VehicleError) as exc:

@@ -78,10 +78,12 @@ def passive_share(design: Design, trace: Trace) -> PassiveShare:
         tau_m = np.where(power < 0.0, tau_aug - tau_b, 0.0)
     else:
         tau_m = tau_aug
-    return PassiveShare(spring_torque_nm=np.asarray(tau_s, dtype=float),
-                        brake_torque_nm=np.asarray(tau_b, dtype=float),
-                        brake_current_a=np.asarray(i_b, dtype=float),
-                        motor_torque_nm=np.asarray(tau_m, dtype=float))
+    return PassiveShare(
+        spring_torque_nm=np.asarray(tau_s, dtype=float),
+        brake_torque_nm=np.asarray(tau_b, dtype=float),
+        brake_current_a=np.asarray(i_b, dtype=float),
+        motor_torque_nm=np.asarray(tau_m, dtype=float),
+    )
 
 
 def heuristic_result(design: Design, trace: Trace, share: PassiveShare) -> AllocationResult:
@@ -95,12 +97,20 @@ def heuristic_result(design: Design, trace: Trace, share: PassiveShare) -> Alloc
         tau_m = np.zeros(n)
         i_m = np.zeros(n)
     violations = rating_violations(design, trace, tau_m, i_m, share.brake_current_a)
-    return AllocationResult(design=design, trace=trace, strategy="heuristic",
-                            spring_torque_nm=share.spring_torque_nm,
-                            brake_torque_nm=share.brake_torque_nm, motor_torque_nm=tau_m,
-                            brake_current_a=share.brake_current_a, motor_current_a=i_m,
-                            status="ok", feasible=not violations, violations=violations,
-                            pi_budget_met=None)
+    return AllocationResult(
+        design=design,
+        trace=trace,
+        strategy="heuristic",
+        spring_torque_nm=share.spring_torque_nm,
+        brake_torque_nm=share.brake_torque_nm,
+        motor_torque_nm=tau_m,
+        brake_current_a=share.brake_current_a,
+        motor_current_a=i_m,
+        status="ok",
+        feasible=not violations,
+        violations=violations,
+        pi_budget_met=None,
+    )
 
 
 def allocate_heuristic(design: Design, trace: Trace) -> AllocationResult:

@@ -36,8 +36,15 @@ import numpy as np
 
 from .problem import AllocationProblem
 
-__all__ = ["NlpSolution", "solve_nlp", "lower_convex_envelope", "IPOPT_OPTIONS",
-           "NLP_TIME_LIMIT_S", "NLP_MAX_ITER", "FAILED_PREFIX"]
+__all__ = [
+    "NlpSolution",
+    "solve_nlp",
+    "lower_convex_envelope",
+    "IPOPT_OPTIONS",
+    "NLP_TIME_LIMIT_S",
+    "NLP_MAX_ITER",
+    "FAILED_PREFIX",
+]
 
 #: wall-clock limit of one IPOPT solve, s
 NLP_TIME_LIMIT_S = 30.0
@@ -48,9 +55,15 @@ FAILED_PREFIX = "solver_failed:"
 
 #: IPOPT settings: tight tolerance, quiet, bounded in iterations and time
 IPOPT_OPTIONS: dict[str, bool | int | float | str] = {
-    "ipopt.tol": 1e-10, "ipopt.constr_viol_tol": 1e-10,
-    "ipopt.max_iter": NLP_MAX_ITER, "ipopt.max_wall_time": NLP_TIME_LIMIT_S,
-    "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "error_on_fail": False}
+    "ipopt.tol": 1e-10,
+    "ipopt.constr_viol_tol": 1e-10,
+    "ipopt.max_iter": NLP_MAX_ITER,
+    "ipopt.max_wall_time": NLP_TIME_LIMIT_S,
+    "ipopt.print_level": 0,
+    "print_time": False,
+    "ipopt.sb": "yes",
+    "error_on_fail": False,
+}
 
 _OK = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "optimal_inaccurate"}
 _TIME_LIMIT = {"Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded"}
@@ -99,9 +112,13 @@ def _envelope_segments(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     return ey[:-1] - sig * ex[:-1], sig
 
 
-def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
-              options: dict | None = None, least_error: bool = False,
-              x0: tuple[np.ndarray, np.ndarray] | None = None) -> NlpSolution:
+def solve_nlp(
+    p: AllocationProblem,
+    pi_target_nm2: float | None = None,
+    options: dict | None = None,
+    least_error: bool = False,
+    x0: tuple[np.ndarray, np.ndarray] | None = None,
+) -> NlpSolution:
     """Solve the allocation NLP with IPOPT.
 
     Parameters
@@ -193,8 +210,13 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
     opts.update(options or {})
     solver = ca.nlpsol("allocation", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g_parts)}, opts)
     try:
-        sol = solver(x0=np.concatenate(guess), lbx=np.concatenate(lbx),
-                     ubx=np.concatenate(ubx), lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+        sol = solver(
+            x0=np.concatenate(guess),
+            lbx=np.concatenate(lbx),
+            ubx=np.concatenate(ubx),
+            lbg=np.concatenate(lbg),
+            ubg=np.concatenate(ubg),
+        )
         stats = solver.stats()
         ret = str(stats.get("return_status", "unknown"))
         xs = np.asarray(sol["x"], float).ravel()
@@ -216,11 +238,17 @@ def solve_nlp(p: AllocationProblem, pi_target_nm2: float | None = None,
         m_val = np.clip(xs[:n], p.m_lo, p.m_hi)
         k = 2 * n if with_current else n
     if p.has_motor:
-        t_val = np.clip(xs[k:k + n], p.t_lo, p.t_hi)
+        t_val = np.clip(xs[k : k + n], p.t_lo, p.t_hi)
     energy = p.energy(m_val, t_val)
     gap = max(energy - f_val, 0.0) if converged and not least_error else 0.0
-    return NlpSolution(m=m_val, tau_m=t_val, status=status, return_status=ret,
-                       iterations=int(stats.get("iter_count", -1)),
-                       pi_nm2=p.pi(m_val, t_val), energy_j=energy,
-                       relaxation_gap_j=gap, converged=converged)
-
+    return NlpSolution(
+        m=m_val,
+        tau_m=t_val,
+        status=status,
+        return_status=ret,
+        iterations=int(stats.get("iter_count", -1)),
+        pi_nm2=p.pi(m_val, t_val),
+        energy_j=energy,
+        relaxation_gap_j=gap,
+        converged=converged,
+    )

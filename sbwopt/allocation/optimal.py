@@ -41,9 +41,13 @@ METHODS = ("auto", "fast", "casadi")
 _PI_RTOL = 1e-10
 
 
-def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
-                     method: Literal["auto", "fast", "casadi"] = "auto",
-                     mu_hint: float | None = None) -> AllocationResult:
+def allocate_optimal(
+    design: Design,
+    trace: Trace,
+    pi_max_nm2: float,
+    method: Literal["auto", "fast", "casadi"] = "auto",
+    mu_hint: float | None = None,
+) -> AllocationResult:
     """Allocate with least electrical energy subject to ``pi_nm2 <= pi_max_nm2``.
 
     Parameters
@@ -81,8 +85,9 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
         path cannot settle an RMS-limited problem.
     """
     if method not in METHODS:
-        raise UsageError(f"unknown method {method!r}", "allocation method",
-                         f"use one of {', '.join(METHODS)}")
+        raise UsageError(
+            f"unknown method {method!r}", "allocation method", f"use one of {', '.join(METHODS)}"
+        )
     p = AllocationProblem.build(design, trace, pi_max_nm2)
     sol = None
     status = "optimal"
@@ -95,21 +100,33 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
         # the least-error allocation is the answer: no solver needed
         assert reach is not None, "a coupled problem has its least-error allocation"
         m, tau_m, met = reach[0], reach[1], False
-        info = {"method": "fast", "iterations": 0, "pi_multiplier": float("inf"),
-                "budget_active": True, "duality_gap_j": 0.0}
+        info = {
+            "method": "fast",
+            "iterations": 0,
+            "pi_multiplier": float("inf"),
+            "budget_active": True,
+            "duality_gap_j": 0.0,
+        }
     else:
         if method in ("auto", "fast"):
             sol = solve_separable_rms(p) if p.coupled else solve_separable(p, mu_hint=mu_hint)
             if sol is None and method == "fast":
                 assert design.motor is not None, "only a motor's RMS limit couples the samples"
-                raise UsageError(f"motor {design.motor.id}: with its continuous-torque (RMS) "
-                                 "limit the fast path does not settle this problem",
-                                 "allocation method", "use method 'casadi' or 'auto'")
+                raise UsageError(
+                    f"motor {design.motor.id}: with its continuous-torque (RMS) "
+                    "limit the fast path does not settle this problem",
+                    "allocation method",
+                    "use method 'casadi' or 'auto'",
+                )
         if sol is not None:
             m, tau_m, met = sol.m, sol.tau_m, sol.pi_budget_met
-            info = {"method": "fast", "iterations": sol.iterations,
-                    "pi_multiplier": float(sol.multiplier), "budget_active": sol.budget_active,
-                    "duality_gap_j": sol.duality_gap_j}
+            info = {
+                "method": "fast",
+                "iterations": sol.iterations,
+                "pi_multiplier": float(sol.multiplier),
+                "budget_active": sol.budget_active,
+                "duality_gap_j": sol.duality_gap_j,
+            }
         else:
             # no fast-path answer: the problem is coupled or the method is casadi, and either
             # way the least-error allocation is known
@@ -119,9 +136,12 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
             # start from the least-error allocation: it meets every constraint
             nsol = solve_nlp(p, pi_target_nm2=target, x0=reach)
             m, tau_m, status = nsol.m, nsol.tau_m, nsol.status
-            info = {"method": "casadi", "iterations": nsol.iterations,
-                    "return_status": nsol.return_status,
-                    "relaxation_gap_j": nsol.relaxation_gap_j}
+            info = {
+                "method": "casadi",
+                "iterations": nsol.iterations,
+                "return_status": nsol.return_status,
+                "relaxation_gap_j": nsol.relaxation_gap_j,
+            }
             if not nsol.converged and not met:
                 # the least-error allocation is itself the fallback the budget asks for
                 m, tau_m, status = reach[0], reach[1], "optimal"
@@ -131,23 +151,40 @@ def allocate_optimal(design: Design, trace: Trace, pi_max_nm2: float,
         met = False
     tau_b = p.s * m if p.has_brake else np.zeros(p.n)
     i_b = p.brake_current(m) if p.has_brake else np.zeros(p.n)
-    tau_s = (design.spring.torque_nm(trace.steer_angle_rad) if design.spring is not None
-             else np.zeros(p.n))
+    tau_s = (
+        design.spring.torque_nm(trace.steer_angle_rad)
+        if design.spring is not None
+        else np.zeros(p.n)
+    )
     i_m = design.motor.current_a(tau_m) if design.motor is not None else np.zeros(p.n)
     violations = rating_violations(design, trace, tau_m, i_m, i_b)
     if p.motor_bounds_empty.any():
         k = int(np.flatnonzero(p.motor_bounds_empty)[0])
         assert design.motor is not None, "only a motor has torque bounds"
-        violations = violations + (f"motor {design.motor.id}: back-EMF at "
-                                   f"{trace.steer_rate_rad_s[k]:.2f} rad/s (t = "
-                                   f"{trace.time_s[k]:.2f} s) exceeds what its supply and "
-                                   "peak torque allow",)
+        violations = violations + (
+            f"motor {design.motor.id}: back-EMF at "
+            f"{trace.steer_rate_rad_s[k]:.2f} rad/s (t = "
+            f"{trace.time_s[k]:.2f} s) exceeds what its supply and "
+            "peak torque allow",
+        )
     if failed:
-        violations = violations + (f"IPOPT did not finish the allocation "
-                                   f"({info.get('return_status', status)}); the torques are "
-                                   "the best finite point it had, not a solution",)
-    return AllocationResult(design=design, trace=trace, strategy="optimal",
-                            spring_torque_nm=np.asarray(tau_s, float), brake_torque_nm=tau_b,
-                            motor_torque_nm=np.asarray(tau_m, float), brake_current_a=i_b,
-                            motor_current_a=i_m, status=status, feasible=not violations,
-                            violations=violations, pi_budget_met=bool(met), info=info)
+        violations = violations + (
+            f"IPOPT did not finish the allocation "
+            f"({info.get('return_status', status)}); the torques are "
+            "the best finite point it had, not a solution",
+        )
+    return AllocationResult(
+        design=design,
+        trace=trace,
+        strategy="optimal",
+        spring_torque_nm=np.asarray(tau_s, float),
+        brake_torque_nm=tau_b,
+        motor_torque_nm=np.asarray(tau_m, float),
+        brake_current_a=i_b,
+        motor_current_a=i_m,
+        status=status,
+        feasible=not violations,
+        violations=violations,
+        pi_budget_met=bool(met),
+        info=info,
+    )

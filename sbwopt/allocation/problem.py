@@ -67,19 +67,19 @@ class AllocationProblem:
     design: Design
     trace: Trace
     pi_max_nm2: float
-    e: np.ndarray          # demand after the spring, N·m
-    s: np.ndarray          # brake torque sign per sample (±1)
-    w: np.ndarray          # energy weights (trapezoid), s
-    m_lo: np.ndarray       # brake magnitude lower bound, N·m
-    m_hi: float            # brake magnitude upper bound T_b, N·m (0 without a brake)
-    seg_lo: np.ndarray     # brake map segments: torque at segment start, N·m
-    seg_hi: np.ndarray     # torque at segment end, N·m
-    seg_a: np.ndarray      # current = seg_a + seg_sigma·m on the segment, A
+    e: np.ndarray  # demand after the spring, N·m
+    s: np.ndarray  # brake torque sign per sample (±1)
+    w: np.ndarray  # energy weights (trapezoid), s
+    m_lo: np.ndarray  # brake magnitude lower bound, N·m
+    m_hi: float  # brake magnitude upper bound T_b, N·m (0 without a brake)
+    seg_lo: np.ndarray  # brake map segments: torque at segment start, N·m
+    seg_hi: np.ndarray  # torque at segment end, N·m
+    seg_a: np.ndarray  # current = seg_a + seg_sigma·m on the segment, A
     seg_sigma: np.ndarray  # A/(N·m)
-    r_brake: float         # coil resistance, Ω (0 without a brake)
-    t_lo: np.ndarray       # motor torque bounds, N·m (0 without a motor)
+    r_brake: float  # coil resistance, Ω (0 without a brake)
+    t_lo: np.ndarray  # motor torque bounds, N·m (0 without a motor)
     t_hi: np.ndarray
-    alpha: float           # R_m/K_t², W/(N·m)² (0 without a motor)
+    alpha: float  # R_m/K_t², W/(N·m)² (0 without a motor)
     rms_limit_nm: float | None
     motor_bounds_empty: np.ndarray  # samples where peak and voltage bounds do not meet
 
@@ -87,8 +87,11 @@ class AllocationProblem:
     def build(cls, design: Design, trace: Trace, pi_max_nm2: float) -> AllocationProblem:
         """Assemble the arrays from a design, a trace and the PI budget (N·m²)."""
         if not np.isfinite(pi_max_nm2) or pi_max_nm2 < 0:
-            raise UsageError(f"the PI budget must be a number >= 0, got {float(pi_max_nm2):g}",
-                             "pi_max_nm2", "give a budget in N·m², e.g. 1e-3")
+            raise UsageError(
+                f"the PI budget must be a number >= 0, got {float(pi_max_nm2):g}",
+                "pi_max_nm2",
+                "give a budget in N·m², e.g. 1e-3",
+            )
         n = trace.n
         omega = np.asarray(trace.steer_rate_rad_s, float)
         theta = np.asarray(trace.steer_angle_rad, float)
@@ -134,10 +137,26 @@ class AllocationProblem:
             lo = hi = np.zeros(n)
             empty = np.zeros(n, bool)
             alpha, rms = 0.0, None
-        return cls(design=design, trace=trace, pi_max_nm2=float(pi_max_nm2), e=e, s=s, w=w,
-                   m_lo=m_lo, m_hi=m_hi, seg_lo=seg_lo, seg_hi=seg_hi, seg_a=a, seg_sigma=sig,
-                   r_brake=r_b, t_lo=lo, t_hi=hi, alpha=alpha, rms_limit_nm=rms,
-                   motor_bounds_empty=empty)
+        return cls(
+            design=design,
+            trace=trace,
+            pi_max_nm2=float(pi_max_nm2),
+            e=e,
+            s=s,
+            w=w,
+            m_lo=m_lo,
+            m_hi=m_hi,
+            seg_lo=seg_lo,
+            seg_hi=seg_hi,
+            seg_a=a,
+            seg_sigma=sig,
+            r_brake=r_b,
+            t_lo=lo,
+            t_hi=hi,
+            alpha=alpha,
+            rms_limit_nm=rms,
+            motor_bounds_empty=empty,
+        )
 
     # ------------------------------------------------------------ properties
     @property

@@ -18,8 +18,16 @@ __all__ = ["AllocationResult", "TIMESERIES_COLUMNS", "NON_FINITE"]
 NON_FINITE = "non_finite"
 
 #: columns of ``sbwopt allocate --timeseries`` (docs/traces.md, allocation output)
-TIMESERIES_COLUMNS = ("time_s", "torque_nm", "spring_torque_nm", "brake_torque_nm",
-                      "motor_torque_nm", "brake_current_a", "motor_current_a", "sbw_torque_nm")
+TIMESERIES_COLUMNS = (
+    "time_s",
+    "torque_nm",
+    "spring_torque_nm",
+    "brake_torque_nm",
+    "motor_torque_nm",
+    "brake_current_a",
+    "motor_current_a",
+    "sbw_torque_nm",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,24 +82,42 @@ class AllocationResult:
     def __post_init__(self) -> None:
         d = self.design
         m = compute_metrics(
-            self.trace.torque_nm, self.spring_torque_nm, self.brake_torque_nm,
-            self.motor_torque_nm, self.brake_current_a, self.motor_current_a, self.trace.dt_s,
+            self.trace.torque_nm,
+            self.spring_torque_nm,
+            self.brake_torque_nm,
+            self.motor_torque_nm,
+            self.brake_current_a,
+            self.motor_current_a,
+            self.trace.dt_s,
             brake_resistance_ohm=d.brake.coil_resistance_ohm if d.brake is not None else 0.0,
             motor_resistance_ohm=d.motor.resistance_ohm if d.motor is not None else 0.0,
-            cost_usd=d.cost_usd, mass_kg=d.mass_kg)
+            cost_usd=d.cost_usd,
+            mass_kg=d.mass_kg,
+        )
         object.__setattr__(self, "metrics", m)
         bad = [k for k, v in m.to_dict().items() if not np.isfinite(v)]
-        arrays = (self.spring_torque_nm, self.brake_torque_nm, self.motor_torque_nm,
-                  self.brake_current_a, self.motor_current_a)
+        arrays = (
+            self.spring_torque_nm,
+            self.brake_torque_nm,
+            self.motor_torque_nm,
+            self.brake_current_a,
+            self.motor_current_a,
+        )
         if bad or not all(np.isfinite(a).all() for a in arrays):
             what = ", ".join(bad[:3]) if bad else "a torque or current"
             object.__setattr__(self, "status", NON_FINITE)
             object.__setattr__(self, "feasible", False)
             if self.pi_budget_met is not None:
                 object.__setattr__(self, "pi_budget_met", False)
-            object.__setattr__(self, "violations", tuple(self.violations) + (
-                f"{what} is not a finite number (the demand or a part's values overflow "
-                "double precision)",))
+            object.__setattr__(
+                self,
+                "violations",
+                tuple(self.violations)
+                + (
+                    f"{what} is not a finite number (the demand or a part's values overflow "
+                    "double precision)",
+                ),
+            )
 
     @property
     def sbw_torque_nm(self) -> np.ndarray:
@@ -112,16 +138,19 @@ class AllocationResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """The time series with the ``--timeseries`` columns."""
-        return pd.DataFrame({
-            "time_s": np.asarray(self.trace.time_s),
-            "torque_nm": np.asarray(self.trace.torque_nm),
-            "spring_torque_nm": self.spring_torque_nm,
-            "brake_torque_nm": self.brake_torque_nm,
-            "motor_torque_nm": self.motor_torque_nm,
-            "brake_current_a": self.brake_current_a,
-            "motor_current_a": self.motor_current_a,
-            "sbw_torque_nm": self.sbw_torque_nm,
-        }, columns=list(TIMESERIES_COLUMNS))
+        return pd.DataFrame(
+            {
+                "time_s": np.asarray(self.trace.time_s),
+                "torque_nm": np.asarray(self.trace.torque_nm),
+                "spring_torque_nm": self.spring_torque_nm,
+                "brake_torque_nm": self.brake_torque_nm,
+                "motor_torque_nm": self.motor_torque_nm,
+                "brake_current_a": self.brake_current_a,
+                "motor_current_a": self.motor_current_a,
+                "sbw_torque_nm": self.sbw_torque_nm,
+            },
+            columns=list(TIMESERIES_COLUMNS),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Every metric plus ``feasible``, ``strategy``, ``pi_budget_met`` and the design."""
@@ -145,5 +174,7 @@ class AllocationResult:
 
     def __repr__(self) -> str:
         m = self.metrics
-        return (f"AllocationResult(design={self.design.design_id!r}, strategy={self.strategy!r}, "
-                f"feasible={self.feasible}, pi_nm2={m.pi_nm2:.4g}, energy_j={m.energy_j:.4g})")
+        return (
+            f"AllocationResult(design={self.design.design_id!r}, strategy={self.strategy!r}, "
+            f"feasible={self.feasible}, pi_nm2={m.pi_nm2:.4g}, energy_j={m.energy_j:.4g})"
+        )

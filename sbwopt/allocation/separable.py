@@ -34,8 +34,14 @@ import numpy as np
 
 from .problem import AllocationProblem
 
-__all__ = ["SeparableSolution", "solve_separable", "solve_separable_rms", "solve_for_multiplier",
-           "least_error", "least_error_rms"]
+__all__ = [
+    "SeparableSolution",
+    "solve_separable",
+    "solve_separable_rms",
+    "solve_for_multiplier",
+    "least_error",
+    "least_error_rms",
+]
 
 _PI_RTOL = 1e-10
 _MAX_ITER = 200
@@ -47,19 +53,20 @@ class SeparableSolution:
 
     m: np.ndarray
     tau_m: np.ndarray
-    multiplier: float          # μ on the PI budget (inf for the least-error allocation)
+    multiplier: float  # μ on the PI budget (inf for the least-error allocation)
     pi_nm2: float
     energy_j: float
     pi_budget_met: bool
     budget_active: bool
     iterations: int
-    dual_bound_j: float        # Lagrangian lower bound on the optimal energy (-inf if none)
+    dual_bound_j: float  # Lagrangian lower bound on the optimal energy (-inf if none)
 
     @property
     def duality_gap_j(self) -> float:
         """Certified bound on how far the energy is above the optimum, J (0 when exact)."""
-        return max(self.energy_j - self.dual_bound_j, 0.0) if np.isfinite(self.dual_bound_j) \
-            else 0.0
+        return (
+            max(self.energy_j - self.dual_bound_j, 0.0) if np.isfinite(self.dual_bound_j) else 0.0
+        )
 
 
 def _safe_div(num, den, fallback):
@@ -122,8 +129,11 @@ def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray
     # brake magnitude ranges of the regimes, m = s·(e − r): motor at its lower bound
     # (r <= r_lo), interior (r_lo <= r <= r_hi), at its upper bound (r >= r_hi)
     inf = np.where(s > 0, np.inf, -np.inf)
-    ends = (("lo", s * (e - r_lo), inf), ("in", s * (e - r_lo), s * (e - r_hi)),
-            ("hi", s * (e - r_hi), -inf))
+    ends = (
+        ("lo", s * (e - r_lo), inf),
+        ("in", s * (e - r_lo), s * (e - r_hi)),
+        ("hi", s * (e - r_hi), -inf),
+    )
     best_f = np.full((len(rows), 1), np.inf)
     best_m = np.zeros((len(rows), 1))
     best_t = np.zeros((len(rows), 1))
@@ -152,8 +162,9 @@ def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray
     return best_m[:, 0], best_t[:, 0]
 
 
-def solve_for_multiplier(p: AllocationProblem, mu: float,
-                         prepared: _Prepared | None = None) -> tuple[np.ndarray, np.ndarray]:
+def solve_for_multiplier(
+    p: AllocationProblem, mu: float, prepared: _Prepared | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-sample minimisers of the Lagrangian for multiplier ``mu`` (vectorised, exact).
 
     With a motor, every sample is first solved as if the motor had no bounds
@@ -218,8 +229,10 @@ def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     cur = a + sig * m_c
     f = np.where(valid, p.r_brake * cur * cur + p.alpha * t_c * t_c, np.inf)
     k = np.argmin(f, axis=1)[:, None]
-    return (np.take_along_axis(m_c, k, axis=1)[:, 0],
-            np.take_along_axis(np.broadcast_to(t_c, m_c.shape), k, axis=1)[:, 0])
+    return (
+        np.take_along_axis(m_c, k, axis=1)[:, 0],
+        np.take_along_axis(np.broadcast_to(t_c, m_c.shape), k, axis=1)[:, 0],
+    )
 
 
 def _least_error_for_share(p: AllocationProblem, u: float) -> tuple[np.ndarray, np.ndarray]:
@@ -291,7 +304,7 @@ def _fill_gap(p: AllocationProblem, cheap, accurate):
     m1, t1 = accurate
     err0 = (p.e - p.s * m0 - t0) ** 2
     err1 = (p.e - p.s * m1 - t1) ** 2
-    d_pi = (err0 - err1) / p.n                 # PI gained by switching, ≥ 0 where it helps
+    d_pi = (err0 - err1) / p.n  # PI gained by switching, ≥ 0 where it helps
     d_e = _sample_energy(p, m1, t1) - _sample_energy(p, m0, t0)
     idx = np.flatnonzero(d_pi > 0)
     order = idx[np.argsort(d_e[idx] / d_pi[idx], kind="stable")]
@@ -306,8 +319,9 @@ def _fill_gap(p: AllocationProblem, cheap, accurate):
     return m, t
 
 
-def solve_separable(p: AllocationProblem, mu_hint: float | None = None,
-                    _nu: float = 0.0) -> SeparableSolution:
+def solve_separable(
+    p: AllocationProblem, mu_hint: float | None = None, _nu: float = 0.0
+) -> SeparableSolution:
     """Solve the allocation problem by per-sample minimisation and a search on μ.
 
     The motor's RMS limit, if any, is not imposed here (:func:`solve_separable_rms`).
@@ -324,9 +338,17 @@ def solve_separable(p: AllocationProblem, mu_hint: float | None = None,
 
     def done(m, t, mu, met, active, it, bound=-np.inf):
         e = p.energy(m, t)
-        return SeparableSolution(m=m, tau_m=t, multiplier=mu, pi_nm2=p.pi(m, t), energy_j=e,
-                                 pi_budget_met=met, budget_active=active, iterations=it,
-                                 dual_bound_j=e if bound == -np.inf and not active else bound)
+        return SeparableSolution(
+            m=m,
+            tau_m=t,
+            multiplier=mu,
+            pi_nm2=p.pi(m, t),
+            energy_j=e,
+            pi_budget_met=met,
+            budget_active=active,
+            iterations=it,
+            dual_bound_j=e if bound == -np.inf and not active else bound,
+        )
 
     def dual(mu, sol):  # D(μ) = min E + μ·(PI − B) <= E*, at the per-sample minimisers
         return p.energy(*sol) + mu * (p.pi(*sol) - budget)

@@ -10,9 +10,18 @@ from typing import Any
 
 from ..errors import UsageError
 
-__all__ = ["add_design_flags", "design_from_args", "parse_rate", "parse_spring_rate", "dump_json",
-           "format_metrics_table", "check_range", "check_output_file", "ensure_parent",
-           "MAX_RATE_NM_PER_RAD"]
+__all__ = [
+    "add_design_flags",
+    "design_from_args",
+    "parse_rate",
+    "parse_spring_rate",
+    "dump_json",
+    "format_metrics_table",
+    "check_range",
+    "check_output_file",
+    "ensure_parent",
+    "MAX_RATE_NM_PER_RAD",
+]
 
 #: largest spring rate a flag accepts, N·m/rad (175 N·m/deg: no handwheel spring is stiffer)
 MAX_RATE_NM_PER_RAD = 1e4
@@ -32,8 +41,16 @@ def _rule(lo: float | None, hi: float | None, lo_open: bool, unit: str) -> str:
     return " and ".join(parts) if parts else "a finite number"
 
 
-def check_range(value: float, flag: str, lo: float | None = None, hi: float | None = None, *,
-                lo_open: bool = False, unit: str = "", fix: str | None = None) -> float:
+def check_range(
+    value: float,
+    flag: str,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = False,
+    unit: str = "",
+    fix: str | None = None,
+) -> float:
     """A numeric flag checked to be finite and within [lo, hi] (lo excluded if ``lo_open``).
 
     Parameters
@@ -57,8 +74,11 @@ def check_range(value: float, flag: str, lo: float | None = None, hi: float | No
         Naming the flag, the range and the value.
     """
     v = float(value)
-    ok = math.isfinite(v) and (lo is None or (v > lo if lo_open else v >= lo)) and (
-        hi is None or v <= hi)
+    ok = (
+        math.isfinite(v)
+        and (lo is None or (v > lo if lo_open else v >= lo))
+        and (hi is None or v <= hi)
+    )
     if not ok:
         rule = _rule(lo, hi, lo_open, unit)
         raise UsageError(f"must be {rule}, got {v:g}", flag, fix or f"give {rule}")
@@ -67,14 +87,25 @@ def check_range(value: float, flag: str, lo: float | None = None, hi: float | No
 
 def add_design_flags(p: argparse.ArgumentParser) -> None:
     """Add ``--catalog``, ``--kind``, ``--spring``/``--spring-rate``, ``--brake``, ``--motor``."""
-    p.add_argument("--catalog", action="append", default=[], metavar="CAT",
-                   help="component catalogue (YAML or CSV); repeat for several")
-    p.add_argument("--kind", choices=("motor", "brake", "spring"),
-                   help="kind of the entries of CSV catalogues whose name does not say it")
+    p.add_argument(
+        "--catalog",
+        action="append",
+        default=[],
+        metavar="CAT",
+        help="component catalogue (YAML or CSV); repeat for several",
+    )
+    p.add_argument(
+        "--kind",
+        choices=("motor", "brake", "spring"),
+        help="kind of the entries of CSV catalogues whose name does not say it",
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--spring", metavar="ID", help="spring id from the catalogue")
-    g.add_argument("--spring-rate", metavar="K",
-                   help="spring rate, N·m/rad unless it carries units (e.g. '0.102 N*m/deg')")
+    g.add_argument(
+        "--spring-rate",
+        metavar="K",
+        help="spring rate, N·m/rad unless it carries units (e.g. '0.102 N*m/deg')",
+    )
     p.add_argument("--brake", metavar="ID", help="MR brake id from the catalogue")
     p.add_argument("--motor", metavar="ID", help="motor id from the catalogue")
 
@@ -93,13 +124,18 @@ def parse_rate(text: str, flag: str, allow_zero: bool = False) -> float:
         return 0.0
     if not math.isfinite(k) or k < MIN_RATE_NM_PER_RAD:
         rule = "0 or a number >= " if allow_zero else "a number >= "
-        raise UsageError(f"{flag} must be {rule}{MIN_RATE_NM_PER_RAD:g} N·m/rad, got {shown!r}",
-                         flag,
-                         "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'")
+        raise UsageError(
+            f"{flag} must be {rule}{MIN_RATE_NM_PER_RAD:g} N·m/rad, got {shown!r}",
+            flag,
+            "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'",
+        )
     if k > MAX_RATE_NM_PER_RAD:
-        raise UsageError(f"{flag} must be at most {MAX_RATE_NM_PER_RAD:g} N·m/rad (no handwheel "
-                         f"spring is stiffer), got {shown!r}", flag,
-                         "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'")
+        raise UsageError(
+            f"{flag} must be at most {MAX_RATE_NM_PER_RAD:g} N·m/rad (no handwheel "
+            f"spring is stiffer), got {shown!r}",
+            flag,
+            "give e.g. 5.84 (N·m/rad) or '0.102 N*m/deg'",
+        )
     return k
 
 
@@ -116,9 +152,11 @@ def design_from_args(args: argparse.Namespace):
 
     wants_catalog = args.spring or args.brake or args.motor
     if wants_catalog and not args.catalog:
-        raise UsageError("--spring, --brake and --motor name catalogue ids, but no catalogue "
-                         "was given", "command line",
-                         "add --catalog catalogs/thesis.yaml (or your own catalogue)")
+        raise UsageError(
+            "--spring, --brake and --motor name catalogue ids, but no catalogue was given",
+            "command line",
+            "add --catalog catalogs/thesis.yaml (or your own catalogue)",
+        )
     # a part id comes with a catalogue (refused above otherwise)
     cat = load_catalogs(args.catalog, kind=args.kind) if args.catalog else None
     spring = None
@@ -126,13 +164,21 @@ def design_from_args(args: argparse.Namespace):
         spring = cat.spring(args.spring)
     elif args.spring_rate is not None:
         k = parse_spring_rate(args.spring_rate)
-        spring = Spring(id=f"rate-{k:.6g}", rate_nm_per_rad=k, mass_kg=0.0, cost_usd=0.0,
-                        notes="from --spring-rate; mass and cost unknown")
+        spring = Spring(
+            id=f"rate-{k:.6g}",
+            rate_nm_per_rad=k,
+            mass_kg=0.0,
+            cost_usd=0.0,
+            notes="from --spring-rate; mass and cost unknown",
+        )
     brake = cat.brake(args.brake) if args.brake and cat is not None else None
     motor = cat.motor(args.motor) if args.motor and cat is not None else None
     if spring is None and brake is None and motor is None:
-        raise UsageError("no part given", "command line",
-                         "name at least one of --spring/--spring-rate, --brake, --motor")
+        raise UsageError(
+            "no part given",
+            "command line",
+            "name at least one of --spring/--spring-rate, --brake, --motor",
+        )
     return Design(spring=spring, brake=brake, motor=motor)
 
 
@@ -179,6 +225,7 @@ def check_output_file(path: str | Path, example: str = "out.csv") -> Path:
 
     path = ensure_parent(path)
     if path.is_dir():
-        raise InputFileError("is a folder, not a file", str(path),
-                             f"give a file name, e.g. {path / example}")
+        raise InputFileError(
+            "is a folder, not a file", str(path), f"give a file name, e.g. {path / example}"
+        )
     return path

@@ -31,17 +31,32 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("allocate", help=HELP, description=HELP + ".")
     p.add_argument("trace", metavar="TRACE", help="demand trace CSV (format: docs/traces.md)")
     add_design_flags(p)
-    p.add_argument("--strategy", choices=STRATEGIES, default="heuristic",
-                   help="heuristic: the thesis's sign-of-power rule (default); optimal: least "
-                        "electrical energy within the PI budget")
-    p.add_argument("--pi-max", type=float, metavar="X",
-                   help=f"PI budget in N·m², optimal strategy only (default {DEFAULT_PI_MAX_NM2:g})")
-    p.add_argument("--method", choices=METHODS, default="auto",
-                   help="optimal strategy's solver: auto (fast exact path unless the motor has "
-                        "an RMS limit), fast, or casadi (IPOPT)")
+    p.add_argument(
+        "--strategy",
+        choices=STRATEGIES,
+        default="heuristic",
+        help="heuristic: the thesis's sign-of-power rule (default); optimal: least "
+        "electrical energy within the PI budget",
+    )
+    p.add_argument(
+        "--pi-max",
+        type=float,
+        metavar="X",
+        help=f"PI budget in N·m², optimal strategy only (default {DEFAULT_PI_MAX_NM2:g})",
+    )
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default="auto",
+        help="optimal strategy's solver: auto (fast exact path unless the motor has "
+        "an RMS limit), fast, or casadi (IPOPT)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object of metrics")
-    p.add_argument("--timeseries", metavar="OUT.csv",
-                   help="write time, torques and currents of every part to this CSV")
+    p.add_argument(
+        "--timeseries",
+        metavar="OUT.csv",
+        help="write time, torques and currents of every part to this CSV",
+    )
     p.set_defaults(func=run)
 
 
@@ -55,11 +70,17 @@ def run(args: argparse.Namespace) -> int:
 
     if args.strategy == "heuristic":
         if args.pi_max is not None:
-            raise UsageError("--pi-max applies to the optimal strategy only", "--pi-max",
-                             "drop --pi-max, or use --strategy optimal")
+            raise UsageError(
+                "--pi-max applies to the optimal strategy only",
+                "--pi-max",
+                "drop --pi-max, or use --strategy optimal",
+            )
         if args.method != "auto":
-            raise UsageError("--method applies to the optimal strategy only", "--method",
-                             "drop --method, or use --strategy optimal")
+            raise UsageError(
+                "--method applies to the optimal strategy only",
+                "--method",
+                "drop --method, or use --strategy optimal",
+            )
     design = design_from_args(args)
     trace = load_trace(args.trace)
     if args.strategy == "optimal":
@@ -73,9 +94,12 @@ def run(args: argparse.Namespace) -> int:
         atomic_write_text(path, text)
     d = result.to_dict()
     if result.status.startswith(FAILED_PREFIX) or result.status == NON_FINITE:
-        print(f"warning: {result.design.design_id} on {trace.name}: allocation status "
-              f"{result.status}, so the design counts as infeasible (its numbers are not a "
-              "solved allocation)", file=sys.stderr)
+        print(
+            f"warning: {result.design.design_id} on {trace.name}: allocation status "
+            f"{result.status}, so the design counts as infeasible (its numbers are not a "
+            "solved allocation)",
+            file=sys.stderr,
+        )
     if args.json:
         print(dump_json(d))
     else:

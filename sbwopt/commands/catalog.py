@@ -20,19 +20,26 @@ _PLURAL = {"spring": "springs", "brake": "brakes", "motor": "motors"}
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``catalog`` (with its action ``check``) on the CLI."""
     parser = subparsers.add_parser(
-        "catalog", help="work with component catalogues (check)",
-        description="Work with component catalogues (YAML or CSV; see docs/catalogs.md).")
+        "catalog",
+        help="work with component catalogues (check)",
+        description="Work with component catalogues (YAML or CSV; see docs/catalogs.md).",
+    )
     actions = parser.add_subparsers(dest="catalog_action", metavar="ACTION")
     actions.required = True
     check = actions.add_parser(
-        "check", help="validate catalogue files together and summarise them",
+        "check",
+        help="validate catalogue files together and summarise them",
         description="Validate catalogue files together (ids unique across them) and print "
-                    "a summary: counts per kind and one line per entry.")
-    check.add_argument("catalogs", nargs="+", metavar="CAT",
-                       help="catalogue file (.yaml, .yml or .csv)")
-    check.add_argument("--kind", choices=KINDS,
-                       help="kind of the entries of CSV files whose name does not contain "
-                            "motor, brake or spring")
+        "a summary: counts per kind and one line per entry.",
+    )
+    check.add_argument(
+        "catalogs", nargs="+", metavar="CAT", help="catalogue file (.yaml, .yml or .csv)"
+    )
+    check.add_argument(
+        "--kind",
+        choices=KINDS,
+        help="kind of the entries of CSV files whose name does not contain motor, brake or spring",
+    )
     parser.set_defaults(func=run)
     return parser
 
@@ -65,13 +72,14 @@ def format_summary(catalog: Catalog) -> str:
         lines.append(f"{file}: {n} {'entry' if n == 1 else 'entries'} ({_counts(counts)})")
     total = len(catalog)
     n_files = len(catalog.files)
-    lines.append(f"OK: {total} {'entry' if total == 1 else 'entries'} in {n_files} "
-                 f"{'file' if n_files == 1 else 'files'} ({_counts(catalog.counts())}), "
-                 "all valid, ids unique")
+    lines.append(
+        f"OK: {total} {'entry' if total == 1 else 'entries'} in {n_files} "
+        f"{'file' if n_files == 1 else 'files'} ({_counts(catalog.counts())}), "
+        "all valid, ids unique"
+    )
     width = max((len(cid) for cid in catalog.ids), default=0)
     for kind in KINDS:
-        table = {"spring": catalog.springs, "brake": catalog.brakes,
-                 "motor": catalog.motors}[kind]
+        table = {"spring": catalog.springs, "brake": catalog.brakes, "motor": catalog.motors}[kind]
         if not table:
             continue
         lines.append("")

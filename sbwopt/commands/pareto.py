@@ -130,5 +130,6 @@ def thesis_power_flow(study) -> str | None:
     by_speed: dict[float, list] = {}
     for name, trace in sorted(zip(names, study.traces, strict=True)):
         by_speed.setdefault(speed[name], []).append(trace)
-    return fidelity(thesis_tables(traces=dict(sorted(by_speed.items())),
-                                  catalog=study.catalog)).verdict()
+    return fidelity(
+        thesis_tables(traces=dict(sorted(by_speed.items())), catalog=study.catalog)
+    ).verdict()

@@ -13,24 +13,46 @@ HELP = "recompute the thesis's Tables 8-10 (7 designs x metrics) on the thesis p
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the command."""
     p = sub.add_parser("thesis-tables", help=HELP, description=HELP + ".")
-    p.add_argument("traces", nargs="*", metavar="TRACE",
-                   help="trace CSVs named <...>_<speed>kph_<...>.csv "
-                        "(default: problems/thesis/*.csv)")
-    p.add_argument("--catalog", action="append", default=[], metavar="CAT",
-                   help="catalogue(s) with the thesis part ids (default: catalogs/thesis.yaml)")
-    p.add_argument("--brake", metavar="ID",
-                   help="brake id to use instead of LORD-RD-2069-01 (e.g. the poly5 variant "
-                        "from catalogs/thesis-poly5.yaml)")
-    p.add_argument("--strategy", choices=("heuristic", "optimal", "compare"), default="heuristic",
-                   help="heuristic: the thesis's rule (default); optimal: least energy within, "
-                        "per run, --pi-max or the heuristic's own PI; compare: energy, current "
-                        "and PI of both side by side")
-    p.add_argument("--pi-max", type=float, metavar="X",
-                   help="PI budget of the optimal strategy, N·m² (default: the heuristic's own "
-                        "PI on each run)")
-    p.add_argument("--json", action="store_true",
-                   help="print only the power-flow comparison with the thesis (energy ratios, "
-                        "brake on-time, PIs, orderings, verdict) as JSON")
+    p.add_argument(
+        "traces",
+        nargs="*",
+        metavar="TRACE",
+        help="trace CSVs named <...>_<speed>kph_<...>.csv (default: problems/thesis/*.csv)",
+    )
+    p.add_argument(
+        "--catalog",
+        action="append",
+        default=[],
+        metavar="CAT",
+        help="catalogue(s) with the thesis part ids (default: catalogs/thesis.yaml)",
+    )
+    p.add_argument(
+        "--brake",
+        metavar="ID",
+        help="brake id to use instead of LORD-RD-2069-01 (e.g. the poly5 variant "
+        "from catalogs/thesis-poly5.yaml)",
+    )
+    p.add_argument(
+        "--strategy",
+        choices=("heuristic", "optimal", "compare"),
+        default="heuristic",
+        help="heuristic: the thesis's rule (default); optimal: least energy within, "
+        "per run, --pi-max or the heuristic's own PI; compare: energy, current "
+        "and PI of both side by side",
+    )
+    p.add_argument(
+        "--pi-max",
+        type=float,
+        metavar="X",
+        help="PI budget of the optimal strategy, N·m² (default: the heuristic's own "
+        "PI on each run)",
+    )
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print only the power-flow comparison with the thesis (energy ratios, "
+        "brake on-time, PIs, orderings, verdict) as JSON",
+    )
     p.add_argument("-o", "--output", metavar="FILE.md", help="also write the tables here")
     p.set_defaults(func=run)
 
@@ -52,17 +74,26 @@ def run(args: argparse.Namespace) -> int:
         folder = Path("problems/thesis")
         paths = sorted(folder.glob("*.csv"))
         if not paths:
-            raise InputFileError("no trace files found", str(folder),
-                                 "run from the repository root or pass the trace files")
+            raise InputFileError(
+                "no trace files found",
+                str(folder),
+                "run from the repository root or pass the trace files",
+            )
     catalogs = args.catalog or ["catalogs/thesis.yaml"]
     if args.pi_max is not None and args.strategy == "heuristic":
-        raise UsageError("--pi-max applies to --strategy optimal or compare", "--pi-max",
-                         "add --strategy optimal, or drop --pi-max")
+        raise UsageError(
+            "--pi-max applies to --strategy optimal or compare",
+            "--pi-max",
+            "add --strategy optimal, or drop --pi-max",
+        )
     if args.pi_max is not None:
         check_range(args.pi_max, "--pi-max", 0.0, fix="give the PI budget in N·m², e.g. 1e-3")
     if args.json and args.strategy != "heuristic":
-        raise UsageError("--json prints the heuristic's comparison with the thesis", "--json",
-                         "drop --strategy, or drop --json")
+        raise UsageError(
+            "--json prints the heuristic's comparison with the thesis",
+            "--json",
+            "drop --strategy, or drop --json",
+        )
     if args.output:
         check_output_file(args.output, "tables.json" if args.json else "tables.md")
     cat = load_catalogs(catalogs)
@@ -72,24 +103,27 @@ def run(args: argparse.Namespace) -> int:
 
         text = json.dumps(fidelity(heur).to_dict(), indent=2, ensure_ascii=False) + "\n"
     elif args.strategy == "heuristic":
-        text = (heur.to_markdown() + "\n### The thesis's power flow, per speed\n\n"
-                "Energy ratios, brake-only on-time and PIs against thesis Tables 8–10 "
-                "(E = mean total electrical energy over the runs):\n\n"
-                + fidelity(heur).to_markdown())
+        text = (
+            heur.to_markdown() + "\n### The thesis's power flow, per speed\n\n"
+            "Energy ratios, brake-only on-time and PIs against thesis Tables 8–10 "
+            "(E = mean total electrical energy over the runs):\n\n" + fidelity(heur).to_markdown()
+        )
     else:
-        opt = thesis_tables(paths, catalog=cat, brake_id=args.brake, strategy="optimal",
-                            pi_max_nm2=args.pi_max)
+        opt = thesis_tables(
+            paths, catalog=cat, brake_id=args.brake, strategy="optimal", pi_max_nm2=args.pi_max
+        )
         if args.strategy == "optimal":
             text = opt.to_markdown()
         else:
             budget = "the heuristic's own PI" if args.pi_max is None else f"{args.pi_max:g} N·m²"
             spring_budget = 0.0 if args.pi_max is None else args.pi_max
-            text = (f"Optimal allocation at {budget} against the heuristic, same parts:\n\n"
-                    + comparison_markdown(heur, opt, "optimal")
-                    + f"\nEnergy-optimal spring rate per speed, optimal allocation at "
-                    f"{spring_budget:g} N·m²:\n\n"
-                    + energy_optimal_spring_markdown(paths, cat, spring_budget,
-                                                     brake_id=args.brake))
+            text = (
+                f"Optimal allocation at {budget} against the heuristic, same parts:\n\n"
+                + comparison_markdown(heur, opt, "optimal")
+                + f"\nEnergy-optimal spring rate per speed, optimal allocation at "
+                f"{spring_budget:g} N·m²:\n\n"
+                + energy_optimal_spring_markdown(paths, cat, spring_budget, brake_id=args.brake)
+            )
     if args.output:
         atomic_write_text(args.output, text)
     print(text, end="")

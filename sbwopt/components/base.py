@@ -38,8 +38,10 @@ __all__ = [
 MAX_ID_CHARS = 64
 #: a part id: letters, digits, '.', '_' and '-', starting with a letter or digit
 ID_PATTERN = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{MAX_ID_CHARS - 1}}}")
-_ID_RULE = (f"must be 1 to {MAX_ID_CHARS} letters, digits, '.', '_' or '-', starting with a "
-            "letter or digit")
+_ID_RULE = (
+    f"must be 1 to {MAX_ID_CHARS} letters, digits, '.', '_' or '-', starting with a "
+    "letter or digit"
+)
 
 
 def check_id(value: Any) -> Any:
@@ -109,10 +111,14 @@ def coerce_quantity(value: Any, unit: str) -> Any:
                 # reported as "<key> must be a number or a quantity ..., got '<text>'"
                 if unit == "USD":
                     raise PydanticCustomError("float_parsing", "must be a number") from None
-                raise PydanticCustomError("quantity_parsing", "must be a number or a quantity "
-                                          "string such as '1.5 {unit}'", {"unit": unit}) from None
-            raise ValueError(f"{exc.what}; give a number in {unit} or a quantity string "
-                             f"such as '1.5 {unit}'") from None
+                raise PydanticCustomError(
+                    "quantity_parsing",
+                    "must be a number or a quantity string such as '1.5 {unit}'",
+                    {"unit": unit},
+                ) from None
+            raise ValueError(
+                f"{exc.what}; give a number in {unit} or a quantity string such as '1.5 {unit}'"
+            ) from None
     return value
 
 
@@ -145,8 +151,10 @@ class Component(StrictModel):
     field_units: ClassVar[dict[str, str]] = {"mass_kg": "kg", "cost_usd": "USD"}
     #: field name -> (lo, hi): a nonzero value outside [lo, hi] is refused (the field's
     #: own rule, such as > 0, is checked first)
-    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {"mass_kg": (1e-4, 1e3),
-                                                              "cost_usd": (1e-2, 1e7)}
+    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {
+        "mass_kg": (1e-4, 1e3),
+        "cost_usd": (1e-2, 1e7),
+    }
 
     id: Annotated[str, Field(min_length=1)]
     mass_kg: NonNegativeFloat

@@ -80,28 +80,39 @@ class BrakeCurve(StrictModel):
     def _check_shape(self) -> BrakeCurve:
         n_i, n_t = len(self.current_a), len(self.torque_nm)
         if n_i != n_t:
-            raise ValueError(f"current_a and torque_nm must have the same length, got {n_i} "
-                             f"and {n_t} points (give one torque per current)")
+            raise ValueError(
+                f"current_a and torque_nm must have the same length, got {n_i} "
+                f"and {n_t} points (give one torque per current)"
+            )
         if self.current_a[0] != 0.0:
-            raise ValueError(f"current_a must start at exactly 0 A, got {self.current_a[0]!r} "
-                             "(the first point is the off-state: 0 A and the drag torque)")
+            raise ValueError(
+                f"current_a must start at exactly 0 A, got {self.current_a[0]!r} "
+                "(the first point is the off-state: 0 A and the drag torque)"
+            )
         k = _first_non_increasing(self.current_a)
         if k is not None:
-            raise ValueError(f"current_a must be strictly increasing, but current_a[{k}] = "
-                             f"{self.current_a[k]!r} follows {self.current_a[k - 1]!r}")
+            raise ValueError(
+                f"current_a must be strictly increasing, but current_a[{k}] = "
+                f"{self.current_a[k]!r} follows {self.current_a[k - 1]!r}"
+            )
         if self.torque_nm[0] < 0.0:
             raise ValueError(f"torque_nm must be >= 0, got torque_nm[0] = {self.torque_nm[0]!r}")
-        for name, top, unit in (("current_a", MAX_CURRENT_A, "A"),
-                                ("torque_nm", MAX_TORQUE_NM, "N*m")):
+        for name, top, unit in (
+            ("current_a", MAX_CURRENT_A, "A"),
+            ("torque_nm", MAX_TORQUE_NM, "N*m"),
+        ):
             values = getattr(self, name)
             if values[-1] > top:
                 k = next(i for i, v in enumerate(values) if v > top)
-                raise ValueError(f"{name} must be at most {top:g} {unit}, got {name}[{k}] = "
-                                 f"{values[k]!r}")
+                raise ValueError(
+                    f"{name} must be at most {top:g} {unit}, got {name}[{k}] = {values[k]!r}"
+                )
         k = _first_non_increasing(self.torque_nm)
         if k is not None:
-            raise ValueError(f"torque_nm must be strictly increasing, but torque_nm[{k}] = "
-                             f"{self.torque_nm[k]!r} follows {self.torque_nm[k - 1]!r}")
+            raise ValueError(
+                f"torque_nm must be strictly increasing, but torque_nm[{k}] = "
+                f"{self.torque_nm[k]!r} follows {self.torque_nm[k - 1]!r}"
+            )
         return self
 
     # plain properties, not cached: a cached value in the instance __dict__ would break
@@ -182,32 +193,44 @@ class MRBrake(Component):
     def _check_brake(self) -> MRBrake:
         last = self.curve.current_a[-1]
         if self.max_current_a > last:
-            raise ValueError(f"max_current_a = {self.max_current_a!r} A is beyond the curve, "
-                             f"which ends at {last!r} A (extend the curve to max_current_a or "
-                             "lower max_current_a)")
+            raise ValueError(
+                f"max_current_a = {self.max_current_a!r} A is beyond the curve, "
+                f"which ends at {last!r} A (extend the curve to max_current_a or "
+                "lower max_current_a)"
+            )
         if self.model == "pwl":
             for name in ("torque_from_current", "current_from_torque"):
                 if getattr(self, name) is not None:
-                    raise ValueError(f"{name} is only used with model: poly5 (remove it, or set "
-                                     "model: poly5 to use the polynomial fits)")
+                    raise ValueError(
+                        f"{name} is only used with model: poly5 (remove it, or set "
+                        "model: poly5 to use the polynomial fits)"
+                    )
             return self
         n_coef = POLY5_DEGREE + 1
         for name in ("torque_from_current", "current_from_torque"):
             coef = getattr(self, name)
             if coef is None:
-                raise ValueError(f"model poly5 needs {name} (give {n_coef} coefficients, highest "
-                                 "power first, or use model: pwl)")
+                raise ValueError(
+                    f"model poly5 needs {name} (give {n_coef} coefficients, highest "
+                    "power first, or use model: pwl)"
+                )
             if len(coef) != n_coef:
-                raise ValueError(f"{name} must have {n_coef} coefficients for model poly5 "
-                                 f"(highest power first), got {len(coef)}")
+                raise ValueError(
+                    f"{name} must have {n_coef} coefficients for model poly5 "
+                    f"(highest power first), got {len(coef)}"
+                )
             big = [k for k, c in enumerate(coef) if abs(c) > MAX_COEFFICIENT]
             if big:
-                raise ValueError(f"{name} coefficients must be at most {MAX_COEFFICIENT:g} in "
-                                 f"magnitude, got {name}[{big[0]}] = {coef[big[0]]!r}")
+                raise ValueError(
+                    f"{name} coefficients must be at most {MAX_COEFFICIENT:g} in "
+                    f"magnitude, got {name}[{big[0]}] = {coef[big[0]]!r}"
+                )
         if self.curve.torque_nm[0] != 0.0:
-            raise ValueError("model poly5 reproduces the thesis fits, which assume no off-state "
-                             f"torque, but curve.torque_nm[0] = {self.curve.torque_nm[0]!r} "
-                             "(use model: pwl for a brake with drag)")
+            raise ValueError(
+                "model poly5 reproduces the thesis fits, which assume no off-state "
+                f"torque, but curve.torque_nm[0] = {self.curve.torque_nm[0]!r} "
+                "(use model: pwl for a brake with drag)"
+            )
         self._check_poly_monotone("torque_from_current", self.max_current_a, "A")
         self._check_poly_monotone("current_from_torque", self.max_torque_nm, "N*m")
         return self
@@ -218,8 +241,10 @@ class MRBrake(Component):
         falls = np.flatnonzero(np.diff(y) < 0.0)
         if falls.size:
             at = x[falls[0]]
-            raise ValueError(f"{name} must not decrease on [0, {upper:g}] {unit}, but it falls "
-                             f"near {at:.4g} {unit} (refit the polynomial or use model: pwl)")
+            raise ValueError(
+                f"{name} must not decrease on [0, {upper:g}] {unit}, but it falls "
+                f"near {at:.4g} {unit} (refit the polynomial or use model: pwl)"
+            )
 
     # ----------------------------------------------------------------- ratings
     @property
@@ -228,8 +253,9 @@ class MRBrake(Component):
 
         Piecewise-linear interpolation of the curve, for both models.
         """
-        return float(np.interp(self.max_current_a, self.curve.current_array,
-                               self.curve.torque_array))
+        return float(
+            np.interp(self.max_current_a, self.curve.current_array, self.curve.torque_array)
+        )
 
     @property
     def drag_torque_nm(self) -> float:
@@ -259,8 +285,10 @@ class MRBrake(Component):
         if self.model == "pwl":
             # the curve starts at (0 A, drag), so np.interp gives 0 A below the drag;
             # the cap only removes rounding at T_b (interp(T_b) may be max_current + 1 ulp)
-            current = np.minimum(np.interp(magnitude, self.curve.torque_array,
-                                           self.curve.current_array), self.max_current_a)
+            current = np.minimum(
+                np.interp(magnitude, self.curve.torque_array, self.curve.current_array),
+                self.max_current_a,
+            )
         else:
             coefficients = self.current_from_torque
             assert coefficients is not None, "a poly5 brake has both fits (checked when built)"
@@ -324,7 +352,9 @@ class MRBrake(Component):
 
     def describe(self) -> str:
         """One line: T_b at max current, drag, coil resistance, model, mass and cost."""
-        return (f"T_b {self.max_torque_nm:.4g} N*m at {self.max_current_a:g} A, "
-                f"drag {self.drag_torque_nm:g} N*m, R {self.coil_resistance_ohm:g} ohm, "
-                f"{len(self.curve.current_a)}-point curve, model {self.model}, "
-                f"{self.mass_kg:g} kg, USD {self.cost_usd:g}")
+        return (
+            f"T_b {self.max_torque_nm:.4g} N*m at {self.max_current_a:g} A, "
+            f"drag {self.drag_torque_nm:g} N*m, R {self.coil_resistance_ohm:g} ohm, "
+            f"{len(self.curve.current_a)}-point curve, model {self.model}, "
+            f"{self.mass_kg:g} kg, USD {self.cost_usd:g}"
+        )

@@ -84,9 +84,11 @@ class Motor(Component):
     def _check_motor(self) -> Motor:
         cont = self.continuous_torque_nm
         if cont is not None and cont > self.peak_torque_nm:
-            raise ValueError(f"continuous_torque_nm = {cont!r} N*m exceeds peak_torque_nm = "
-                             f"{self.peak_torque_nm!r} N*m (the continuous rating must be <= "
-                             "the peak; check the columns were not swapped)")
+            raise ValueError(
+                f"continuous_torque_nm = {cont!r} N*m exceeds peak_torque_nm = "
+                f"{self.peak_torque_nm!r} N*m (the continuous rating must be <= "
+                "the peak; check the columns were not swapped)"
+            )
         return self
 
     @property
@@ -167,8 +169,9 @@ class Motor(Component):
         parts = [f"peak {self.peak_torque_nm:g} N*m"]
         if self.continuous_torque_nm is not None:
             parts.append(f"cont. {self.continuous_torque_nm:g} N*m")
-        parts.append(f"Kt {self.torque_constant_nm_per_a:g} N*m/A "
-                     f"({self.peak_current_a:.3g} A peak)")
+        parts.append(
+            f"Kt {self.torque_constant_nm_per_a:g} N*m/A ({self.peak_current_a:.3g} A peak)"
+        )
         parts.append(f"R {self.resistance_ohm:g} ohm")
         if self.voltage_v is not None:
             parts.append(f"{self.voltage_v:g} V")

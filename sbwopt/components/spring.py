@@ -38,10 +38,11 @@ class Spring(Component):
     """
 
     kind: ClassVar[str] = "spring"
-    field_units: ClassVar[dict[str, str]] = {**Component.field_units,
-                                              "rate_nm_per_rad": "N*m/rad"}
-    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {**Component.field_ranges,
-                                                               "rate_nm_per_rad": (1e-12, 1e5)}
+    field_units: ClassVar[dict[str, str]] = {**Component.field_units, "rate_nm_per_rad": "N*m/rad"}
+    field_ranges: ClassVar[dict[str, tuple[float, float]]] = {
+        **Component.field_ranges,
+        "rate_nm_per_rad": (1e-12, 1e5),
+    }
 
     rate_nm_per_rad: PositiveFloat
 
@@ -71,5 +72,7 @@ class Spring(Component):
 
     def describe(self) -> str:
         """One line: rate in N·m/rad and N·m/deg, mass and cost."""
-        return (f"k {self.rate_nm_per_rad:.4g} N*m/rad ({self.rate_nm_per_deg:.4g} N*m/deg), "
-                f"{self.mass_kg:g} kg, USD {self.cost_usd:g}")
+        return (
+            f"k {self.rate_nm_per_rad:.4g} N*m/rad ({self.rate_nm_per_deg:.4g} N*m/deg), "
+            f"{self.mass_kg:g} kg, USD {self.cost_usd:g}"
+        )

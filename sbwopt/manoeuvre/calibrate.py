@@ -48,9 +48,19 @@ from .thesis import (
     uncalibrated_thesis_vehicle,
 )
 
-__all__ = ["CalibrationParameter", "CALIBRATION_PARAMETERS", "CALIBRATION_START", "DrivenRuns", "CalibrationScore",
-           "CalibrationResult", "candidate_vehicle", "envelope_excess", "score", "calibrate",
-           "seed_runs"]
+__all__ = [
+    "CalibrationParameter",
+    "CALIBRATION_PARAMETERS",
+    "CALIBRATION_START",
+    "DrivenRuns",
+    "CalibrationScore",
+    "CalibrationResult",
+    "candidate_vehicle",
+    "envelope_excess",
+    "score",
+    "calibrate",
+    "seed_runs",
+]
 
 
 @dataclass(frozen=True)
@@ -98,34 +108,82 @@ class CalibrationParameter:
 
 #: what the calibration fits, with the plausible ranges it searches
 CALIBRATION_PARAMETERS: tuple[CalibrationParameter, ...] = (
-    CalibrationParameter("column_friction_nm", "friction", 0.05, 1.0, "N*m", False,
-                         "column bearings and joints: 0.2-1 N*m typical (docs/model.md)"),
-    CalibrationParameter("column_stiffness_nm_per_rad", "friction", 10.0, 1000.0, "N*m/rad",
-                         True, "friction built up within 0.05-5 deg of travel"),
-    CalibrationParameter("rack_friction_nm", "friction", 0.1, 3.0, "N*m", False,
-                         "rack and gear: a few hundred N through an 8 mm pinion, 0.5-3 N*m "
-                         "(docs/model.md)"),
-    CalibrationParameter("rack_stiffness_nm_per_rad", "friction", 10.0, 1000.0, "N*m/rad",
-                         True, "friction built up within 0.05-5 deg of travel"),
-    CalibrationParameter("valve_saturation_torque_nm", "assist", 5.0, 16.0, "N*m", False,
-                         "rotary valves saturate at 5-16 N*m of torsion-bar torque"),
-    CalibrationParameter("boost_exponent", "assist", 1.5, 5.0, "-", False,
-                         "progressive boost curves: 1.5-5"),
-    CalibrationParameter("speed_gain_min", "assist", 0.3, 1.0, "-", False,
-                         "speed-sensitive assist keeps 30-100 % at speed (1: none)"),
+    CalibrationParameter(
+        "column_friction_nm",
+        "friction",
+        0.05,
+        1.0,
+        "N*m",
+        False,
+        "column bearings and joints: 0.2-1 N*m typical (docs/model.md)",
+    ),
+    CalibrationParameter(
+        "column_stiffness_nm_per_rad",
+        "friction",
+        10.0,
+        1000.0,
+        "N*m/rad",
+        True,
+        "friction built up within 0.05-5 deg of travel",
+    ),
+    CalibrationParameter(
+        "rack_friction_nm",
+        "friction",
+        0.1,
+        3.0,
+        "N*m",
+        False,
+        "rack and gear: a few hundred N through an 8 mm pinion, 0.5-3 N*m (docs/model.md)",
+    ),
+    CalibrationParameter(
+        "rack_stiffness_nm_per_rad",
+        "friction",
+        10.0,
+        1000.0,
+        "N*m/rad",
+        True,
+        "friction built up within 0.05-5 deg of travel",
+    ),
+    CalibrationParameter(
+        "valve_saturation_torque_nm",
+        "assist",
+        5.0,
+        16.0,
+        "N*m",
+        False,
+        "rotary valves saturate at 5-16 N*m of torsion-bar torque",
+    ),
+    CalibrationParameter(
+        "boost_exponent", "assist", 1.5, 5.0, "-", False, "progressive boost curves: 1.5-5"
+    ),
+    CalibrationParameter(
+        "speed_gain_min",
+        "assist",
+        0.3,
+        1.0,
+        "-",
+        False,
+        "speed-sensitive assist keeps 30-100 % at speed (1: none)",
+    ),
 )
 
 #: where ``sbwopt problems calibrate`` starts its search: the result of the earlier, longer
 #: searches (differential evolution from scratch, then refined), so that a rerun with the
 #: default budget reproduces the shipped calibration
 CALIBRATION_START: dict[str, float] = {
-    "column_friction_nm": 0.836, "column_stiffness_nm_per_rad": 48.8,
-    "rack_friction_nm": 0.537, "rack_stiffness_nm_per_rad": 33.2,
-    "valve_saturation_torque_nm": 11.9, "boost_exponent": 2.46, "speed_gain_min": 0.871}
+    "column_friction_nm": 0.836,
+    "column_stiffness_nm_per_rad": 48.8,
+    "rack_friction_nm": 0.537,
+    "rack_stiffness_nm_per_rad": 33.2,
+    "valve_saturation_torque_nm": 11.9,
+    "boost_exponent": 2.46,
+    "speed_gain_min": 0.871,
+}
 
 
-def candidate_vehicle(values: Mapping[str, float], base: VehicleParams | None = None
-                      ) -> VehicleParams:
+def candidate_vehicle(
+    values: Mapping[str, float], base: VehicleParams | None = None
+) -> VehicleParams:
     """The thesis vehicle with calibrated values applied.
 
     Parameters
@@ -168,8 +226,9 @@ class DrivenRuns:
         motion); default :func:`thesis_vehicle`.
     """
 
-    def __init__(self, runs: Sequence[ThesisRun] = THESIS_RUNS,
-                 vehicle: VehicleParams | None = None) -> None:
+    def __init__(
+        self, runs: Sequence[ThesisRun] = THESIS_RUNS, vehicle: VehicleParams | None = None
+    ) -> None:
         veh = thesis_vehicle() if vehicle is None else vehicle
         self.runs = tuple(runs)
         self._angles = {}
@@ -188,8 +247,9 @@ class DrivenRuns:
         return out
 
 
-def envelope_excess(measures: Mapping[ThesisRun, RunMeasures],
-                    envelope: Envelope = THESIS_ENVELOPE) -> float:
+def envelope_excess(
+    measures: Mapping[ThesisRun, RunMeasures], envelope: Envelope = THESIS_ENVELOPE
+) -> float:
     """Sum of squared relative excursions out of the envelope (0 inside).
 
     Each peak outside its range counts (distance to the range / range width)²;
@@ -198,9 +258,11 @@ def envelope_excess(measures: Mapping[ThesisRun, RunMeasures],
     """
     total = 0.0
     for run, m in measures.items():
-        for value, (lo, hi) in ((m.peak_torque_nm, envelope.peak_torque_nm),
-                                (m.peak_lat_accel_g, envelope.peak_lat_accel_g),
-                                (m.peak_angle_deg, envelope.angle_range(run.speed_kph))):
+        for value, (lo, hi) in (
+            (m.peak_torque_nm, envelope.peak_torque_nm),
+            (m.peak_lat_accel_g, envelope.peak_lat_accel_g),
+            (m.peak_angle_deg, envelope.angle_range(run.speed_kph)),
+        ):
             total += (max(lo - value, value - hi, 0.0) / (hi - lo)) ** 2
     rates = speed_rates(measures)
     for kph, rate in rates.items():
@@ -257,16 +319,20 @@ def score(vehicle: VehicleParams, runs: DrivenRuns, catalog: Catalog) -> Calibra
     for run, tr in traces.items():
         grouped.setdefault(float(run.speed_kph), []).append(tr)
     fid = fidelity(thesis_tables(catalog=catalog, traces=grouped))
-    obj = sum((r.log_deviation / math.log1p(r.tolerance)) ** 2
-              + 50.0 * max(abs(r.deviation) / r.tolerance - 0.9, 0.0) ** 2 for r in fid.rows)
+    obj = sum(
+        (r.log_deviation / math.log1p(r.tolerance)) ** 2
+        + 50.0 * max(abs(r.deviation) / r.tolerance - 0.9, 0.0) ** 2
+        for r in fid.rows
+    )
     for o in fid.orderings:
         if not o.holds:
             obj += 10.0 + (max(o.margin, 0.0) / math.log1p(0.25)) ** 2
     measures = {run: measure(tr) for run, tr in traces.items()}
     bad = envelope_violations(measures)
     obj += 100.0 * envelope_excess(measures) + 10.0 * len(bad)
-    return CalibrationScore(objective=float(obj), fidelity=fid, violations=tuple(bad),
-                            measures=measures)
+    return CalibrationScore(
+        objective=float(obj), fidelity=fid, violations=tuple(bad), measures=measures
+    )
 
 
 @dataclass(frozen=True)
@@ -318,11 +384,16 @@ class _Best:
         return self.score
 
 
-def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
-              parameters: Sequence[CalibrationParameter] = CALIBRATION_PARAMETERS,
-              runs: DrivenRuns | None = None, start: Mapping[str, float] | None = None,
-              progress: Callable[[int, float], None] | None = None,
-              local_share: float = 0.4) -> CalibrationResult:
+def calibrate(
+    catalog: Catalog,
+    max_evaluations: int = 1500,
+    seed: int = 1,
+    parameters: Sequence[CalibrationParameter] = CALIBRATION_PARAMETERS,
+    runs: DrivenRuns | None = None,
+    start: Mapping[str, float] | None = None,
+    progress: Callable[[int, float], None] | None = None,
+    local_share: float = 0.4,
+) -> CalibrationResult:
     """Fit the steering friction and assist curve to the thesis's power flow.
 
     Differential evolution (scipy) over the parameters' search scales, with a
@@ -391,24 +462,62 @@ def calibrate(catalog: Catalog, max_evaluations: int = 1500, seed: int = 1,
     bounds = [p.search_bounds for p in params]
     x0 = None
     if start is not None:
-        x0 = [min(max(p.to_search(float(start.get(p.name, p.low))), lo), hi)
-              for p, (lo, hi) in zip(params, bounds, strict=True)]
+        x0 = [
+            min(max(p.to_search(float(start.get(p.name, p.low))), lo), hi)
+            for p, (lo, hi) in zip(params, bounds, strict=True)
+        ]
     try:
-        differential_evolution(objective, bounds, seed=seed, x0=x0,
-                               popsize=popsize, maxiter=generations, init="latinhypercube",
-                               polish=False, tol=0.0, updating="immediate", workers=1)
+        differential_evolution(
+            objective,
+            bounds,
+            seed=seed,
+            x0=x0,
+            popsize=popsize,
+            maxiter=generations,
+            init="latinhypercube",
+            polish=False,
+            tol=0.0,
+            updating="immediate",
+            workers=1,
+        )
         # the rest of the budget refines the best candidate locally
         lo, hi = np.array(bounds).T
         x_best = best.point()
-        simplex = np.vstack([x_best] + [np.clip(x_best + 0.05 * (hi - lo) * np.eye(len(params))[i]
-                                                * (1 if x_best[i] < 0.5 * (lo[i] + hi[i]) else -1),
-                                                lo, hi) for i in range(len(params))])
-        minimize(objective, x_best, method="Nelder-Mead", bounds=list(bounds),
-                 options={"maxfev": max_evaluations, "initial_simplex": simplex,
-                          "xatol": 1e-6, "fatol": 1e-9})
+        simplex = np.vstack(
+            [x_best]
+            + [
+                np.clip(
+                    x_best
+                    + 0.05
+                    * (hi - lo)
+                    * np.eye(len(params))[i]
+                    * (1 if x_best[i] < 0.5 * (lo[i] + hi[i]) else -1),
+                    lo,
+                    hi,
+                )
+                for i in range(len(params))
+            ]
+        )
+        minimize(
+            objective,
+            x_best,
+            method="Nelder-Mead",
+            bounds=list(bounds),
+            options={
+                "maxfev": max_evaluations,
+                "initial_simplex": simplex,
+                "xatol": 1e-6,
+                "fatol": 1e-9,
+            },
+        )
     except _Budget:
         pass
     values = values_of(best.point())
-    return CalibrationResult(values=values, vehicle=candidate_vehicle(values, base),
-                             best=best.best_score(), start=start_score, evaluations=count[0],
-                             seconds=time.perf_counter() - t0)
+    return CalibrationResult(
+        values=values,
+        vehicle=candidate_vehicle(values, base),
+        best=best.best_score(),
+        start=start_score,
+        evaluations=count[0],
+        seconds=time.perf_counter() - t0,
+    )

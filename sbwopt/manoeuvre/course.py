@@ -27,8 +27,14 @@ import numpy as np
 
 from ..errors import ManoeuvreError
 
-__all__ = ["Lane", "Course", "iso3888_1_course", "highway_lane_change_course",
-           "ISO3888_SECTION_LENGTHS_M", "US_LANE_WIDTH_M"]
+__all__ = [
+    "Lane",
+    "Course",
+    "iso3888_1_course",
+    "highway_lane_change_course",
+    "ISO3888_SECTION_LENGTHS_M",
+    "US_LANE_WIDTH_M",
+]
 
 #: section lengths of ISO 3888-1, m
 ISO3888_SECTION_LENGTHS_M = (15.0, 30.0, 25.0, 25.0, 15.0, 15.0)
@@ -95,8 +101,11 @@ class Course:
             raise ManoeuvreError("a course needs at least one lane", self.name)
         for prev, nxt in zip(self.lanes[:-1], self.lanes[1:], strict=True):
             if nxt.x_start_m < prev.x_end_m:
-                raise ManoeuvreError(f"lane {nxt.name!r} starts before {prev.name!r} ends",
-                                     self.name, "list lanes in order along the road")
+                raise ManoeuvreError(
+                    f"lane {nxt.name!r} starts before {prev.name!r} ends",
+                    self.name,
+                    "list lanes in order along the road",
+                )
 
     @property
     def length_m(self) -> float:
@@ -120,8 +129,12 @@ class Course:
         """Per lane, the free room on each side of a centred vehicle, m."""
         return tuple(max(0.0, 0.5 * (lane.width_m - vehicle_width_m)) for lane in self.lanes)
 
-    def reference_path(self, x_m: np.ndarray, aim_offsets_m: np.ndarray | None = None,
-                       transition_stretch_m: float = 0.0) -> np.ndarray:
+    def reference_path(
+        self,
+        x_m: np.ndarray,
+        aim_offsets_m: np.ndarray | None = None,
+        transition_stretch_m: float = 0.0,
+    ) -> np.ndarray:
         """A smooth target path through the lanes, m.
 
         In each lane the path holds ``centre + aim_offset``; between lanes it
@@ -146,19 +159,26 @@ class Course:
             Lateral target position, m.
         """
         x = np.asarray(x_m, dtype=float)
-        aims = np.zeros(len(self.lanes)) if aim_offsets_m is None else \
-            np.asarray(aim_offsets_m, dtype=float)
+        aims = (
+            np.zeros(len(self.lanes))
+            if aim_offsets_m is None
+            else np.asarray(aim_offsets_m, dtype=float)
+        )
         if aims.shape != (len(self.lanes),):
-            raise ManoeuvreError(f"need one aim offset per lane ({len(self.lanes)}), got "
-                                 f"{aims.shape}", self.name)
+            raise ManoeuvreError(
+                f"need one aim offset per lane ({len(self.lanes)}), got {aims.shape}", self.name
+            )
         targets = np.array([lane.centre_m for lane in self.lanes]) + aims
         y = np.full_like(x, targets[0])
         for i in range(1, len(self.lanes)):
             prev, nxt = self.lanes[i - 1], self.lanes[i]
             if targets[i] == targets[i - 1]:
                 continue
-            stretch = min(transition_stretch_m, 0.5 * (prev.x_end_m - prev.x_start_m),
-                          0.5 * (nxt.x_end_m - nxt.x_start_m))
+            stretch = min(
+                transition_stretch_m,
+                0.5 * (prev.x_end_m - prev.x_start_m),
+                0.5 * (nxt.x_end_m - nxt.x_start_m),
+            )
             x0, x1 = prev.x_end_m - stretch, nxt.x_start_m + stretch
             blend = _min_jerk((x - x0) / (x1 - x0)) if x1 > x0 else (x >= x0).astype(float)
             y = y + (targets[i] - targets[i - 1]) * blend
@@ -185,8 +205,11 @@ class Course:
             inside = (x >= lane.x_start_m) & (x <= lane.x_end_m)
             if np.any(inside):
                 yy = y[inside]
-                margin = min(margin, float(np.min(lane.left_m - (yy + half))),
-                             float(np.min((yy - half) - lane.right_m)))
+                margin = min(
+                    margin,
+                    float(np.min(lane.left_m - (yy + half))),
+                    float(np.min((yy - half) - lane.right_m)),
+                )
         return margin
 
 
@@ -214,15 +237,21 @@ def iso3888_1_course(vehicle_width_m: float, offset_m: float = 3.5) -> Course:
     """
     w = float(vehicle_width_m)
     if not 0.5 <= w <= 3.0:
-        raise ManoeuvreError(f"vehicle width must be between 0.5 and 3 m, got {w!r}",
-                             "iso3888-1", "set width_m in the vehicle file")
+        raise ManoeuvreError(
+            f"vehicle width must be between 0.5 and 3 m, got {w!r}",
+            "iso3888-1",
+            "set width_m in the vehicle file",
+        )
     try:
         offset_m = float(offset_m)
     except (TypeError, ValueError):
         offset_m = float("nan")
     if not abs(offset_m) <= MAX_ISO_OFFSET_M:
-        raise ManoeuvreError(f"offset_m must be within ±{MAX_ISO_OFFSET_M:g} m, got {offset_m:g}",
-                             "iso3888-1", "the standard's offset is 3.5 m")
+        raise ManoeuvreError(
+            f"offset_m must be within ±{MAX_ISO_OFFSET_M:g} m, got {offset_m:g}",
+            "iso3888-1",
+            "the standard's offset is 3.5 m",
+        )
     w1, w3, w5 = 1.1 * w + 0.25, 1.2 * w + 0.25, 1.3 * w + 0.25
     s1, s2, s3, s4, s5, s6 = ISO3888_SECTION_LENGTHS_M
     x = [float(v) for v in np.cumsum([0.0, s1, s2, s3, s4, s5, s6])]
@@ -235,9 +264,13 @@ def iso3888_1_course(vehicle_width_m: float, offset_m: float = 3.5) -> Course:
     return Course("iso3888-1", lanes)
 
 
-def highway_lane_change_course(lane_width_m: float = US_LANE_WIDTH_M, entry_m: float = 30.0,
-                               transition_m: float = 55.0, hold_m: float = 30.0,
-                               exit_m: float = 60.0) -> Course:
+def highway_lane_change_course(
+    lane_width_m: float = US_LANE_WIDTH_M,
+    entry_m: float = 30.0,
+    transition_m: float = 55.0,
+    hold_m: float = 30.0,
+    exit_m: float = 60.0,
+) -> Course:
     """A double lane change on a highway: into the left lane and back.
 
     Parameters
@@ -253,8 +286,13 @@ def highway_lane_change_course(lane_width_m: float = US_LANE_WIDTH_M, entry_m: f
     exit_m : float
         Length of the final lane section, m.
     """
-    for key, val in (("lane_width_m", lane_width_m), ("entry_m", entry_m),
-                     ("transition_m", transition_m), ("hold_m", hold_m), ("exit_m", exit_m)):
+    for key, val in (
+        ("lane_width_m", lane_width_m),
+        ("entry_m", entry_m),
+        ("transition_m", transition_m),
+        ("hold_m", hold_m),
+        ("exit_m", exit_m),
+    ):
         if not (np.isfinite(val) and val > 0):
             raise ManoeuvreError(f"{key} must be > 0, got {val!r}", "highway-lane-change")
     x1 = entry_m

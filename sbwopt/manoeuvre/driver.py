@@ -80,8 +80,10 @@ class PreviewDriver:
         if not (np.isfinite(self.delay_s) and self.delay_s >= 0):
             raise ManoeuvreError(f"delay_s must be >= 0, got {self.delay_s!r}", "driver")
         if not (isinstance(self.preview_points, int) and 1 <= self.preview_points <= 100):
-            raise ManoeuvreError(f"preview_points must be a whole number in 1..100, got "
-                                 f"{self.preview_points!r}", "driver")
+            raise ManoeuvreError(
+                f"preview_points must be a whole number in 1..100, got {self.preview_points!r}",
+                "driver",
+            )
 
     def law(self, vehicle: VehicleParams, speed_m_s: float, dt_s: float) -> PreviewLaw:
         """The discrete control law of this driver for a vehicle, speed (m/s) and step (s)."""
@@ -176,8 +178,9 @@ class ArmVehicleModel:
         """Exact zero-order-hold discretisation (Φ, Γ) for a step dt_s (s)."""
         return self._hold(dt_s)
 
-    def preview(self, preview_time_s: float, points: int = 1
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def preview(
+        self, preview_time_s: float, points: int = 1
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Preview of the lateral position for a command held over the window.
 
         ``ŷ(t + η_i) = h_i·z(t) + g_i·θ_cmd`` at η_i = T·i/points, i = 1 … points.
@@ -203,8 +206,11 @@ class ArmVehicleModel:
             h[i] = e[0]
             g[i] = gam[0]
         if np.sum(g**2) <= 0.0 or g[-1] <= 0.0:
-            raise ManoeuvreError(f"preview gain is {g[-1]:.3g} m/rad at a preview of "
-                                 f"{preview_time_s} s", "driver", "use a longer preview time")
+            raise ManoeuvreError(
+                f"preview gain is {g[-1]:.3g} m/rad at a preview of {preview_time_s} s",
+                "driver",
+                "use a longer preview time",
+            )
         return eta, h, g
 
     def predictor(self, dt_s: float, delay_steps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -261,8 +267,9 @@ class PreviewLaw:
     gamma: np.ndarray
 
     @classmethod
-    def build(cls, driver: PreviewDriver, vehicle: VehicleParams, speed_m_s: float,
-              dt_s: float) -> PreviewLaw:
+    def build(
+        cls, driver: PreviewDriver, vehicle: VehicleParams, speed_m_s: float, dt_s: float
+    ) -> PreviewLaw:
         """Assemble the law (see :class:`PreviewDriver` for the model)."""
         plant = ArmVehicleModel.build(vehicle, speed_m_s, driver.neuromuscular_lag_s)
         phi, gamma = plant.discrete(dt_s)
@@ -270,5 +277,13 @@ class PreviewLaw:
         norm = float(np.sum(g**2))
         delay = int(round(driver.delay_s / dt_s))
         pred_state, pred_input = plant.predictor(dt_s, delay)
-        return cls(eta_s=eta, weights=g / norm, k_row=(g @ h) / norm, delay_steps=delay,
-                   pred_state=pred_state, pred_input=pred_input, phi=phi, gamma=gamma)
+        return cls(
+            eta_s=eta,
+            weights=g / norm,
+            k_row=(g @ h) / norm,
+            delay_steps=delay,
+            pred_state=pred_state,
+            pred_input=pred_input,
+            phi=phi,
+            gamma=gamma,
+        )

@@ -23,15 +23,26 @@ from ..vehicle.params import VehicleParams
 from .course import Course, highway_lane_change_course, iso3888_1_course
 from .driver import PreviewDriver
 
-__all__ = ["Variability", "RunDraw", "Manoeuvre", "ClosedLoopRun",
-           "MANOEUVRE_NAMES", "NOMINAL_DRIVER",
-           "DrivenRun", "get_manoeuvre", "draw_run", "simulate_manoeuvre", "drive"]
+__all__ = [
+    "Variability",
+    "RunDraw",
+    "Manoeuvre",
+    "ClosedLoopRun",
+    "MANOEUVRE_NAMES",
+    "NOMINAL_DRIVER",
+    "DrivenRun",
+    "get_manoeuvre",
+    "draw_run",
+    "simulate_manoeuvre",
+    "drive",
+]
 
 #: names of the closed-loop manoeuvres
 MANOEUVRE_NAMES = ("iso3888-1", "highway-lane-change")
 #: the nominal driver of both manoeuvres (calibration: docs/problems.md)
-NOMINAL_DRIVER = PreviewDriver(preview_time_s=0.87, delay_s=0.2, neuromuscular_lag_s=0.1,
-                               preview_points=1)
+NOMINAL_DRIVER = PreviewDriver(
+    preview_time_s=0.87, delay_s=0.2, neuromuscular_lag_s=0.1, preview_points=1
+)
 
 
 @dataclass(frozen=True)
@@ -118,12 +129,17 @@ def get_manoeuvre(name: str, vehicle: VehicleParams, *, offset_m: float = 3.5) -
         For an unknown name.
     """
     if name == "iso3888-1":
-        return Manoeuvre(name=name, course=iso3888_1_course(vehicle.width_m, offset_m),
-                         driver=NOMINAL_DRIVER, aim_bias=0.2)
+        return Manoeuvre(
+            name=name,
+            course=iso3888_1_course(vehicle.width_m, offset_m),
+            driver=NOMINAL_DRIVER,
+            aim_bias=0.2,
+        )
     if name == "highway-lane-change":
         return Manoeuvre(name=name, course=highway_lane_change_course(), driver=NOMINAL_DRIVER)
-    raise UsageError(f"unknown manoeuvre {name!r}", "--manoeuvre",
-                     f"use one of {', '.join(MANOEUVRE_NAMES)}")
+    raise UsageError(
+        f"unknown manoeuvre {name!r}", "--manoeuvre", f"use one of {', '.join(MANOEUVRE_NAMES)}"
+    )
 
 
 @dataclass(frozen=True)
@@ -179,20 +195,29 @@ def draw_run(manoeuvre: Manoeuvre, seed: int) -> RunDraw:
     aims = rng.uniform(-var.aim_spread_m, var.aim_spread_m, size=len(manoeuvre.course.lanes))
     start = rng.uniform(-var.start_spread_m, var.start_spread_m)
     white = rng.standard_normal(_NOISE_SAMPLES)
-    driver = replace(manoeuvre.driver, preview_time_s=manoeuvre.driver.preview_time_s * factor,
-                     delay_s=float(delay))
-    return RunDraw(seed=int(seed), driver=driver, aim_offsets_m=tuple(float(a) for a in aims),
-                   start_offset_m=float(start), noise_white=white)
+    driver = replace(
+        manoeuvre.driver,
+        preview_time_s=manoeuvre.driver.preview_time_s * factor,
+        delay_s=float(delay),
+    )
+    return RunDraw(
+        seed=int(seed),
+        driver=driver,
+        aim_offsets_m=tuple(float(a) for a in aims),
+        start_offset_m=float(start),
+        noise_white=white,
+    )
 
 
-def _band_noise(white: np.ndarray, n: int, rate_hz: float, band_hz: tuple[float, float],
-                rms: float) -> np.ndarray:
+def _band_noise(
+    white: np.ndarray, n: int, rate_hz: float, band_hz: tuple[float, float], rms: float
+) -> np.ndarray:
     if rms <= 0.0:
         return np.zeros(n)
     if n + 400 > len(white):
         raise ManoeuvreError(f"run of {n} samples is longer than the noise record", "noise")
     sos = butter(2, band_hz, btype="bandpass", fs=rate_hz, output="sos")
-    x = sosfiltfilt(sos, white[: n + 400])[200:200 + n]
+    x = sosfiltfilt(sos, white[: n + 400])[200 : 200 + n]
     x = x * (rms / np.sqrt(np.mean(x**2)))
     # fade in over the first second so the run starts from rest
     ramp = np.minimum(np.arange(n) / rate_hz / _NOISE_FADE_S, 1.0)
@@ -253,8 +278,9 @@ class DrivenRun:
     target_y_m: np.ndarray
 
 
-def drive(vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: RunDraw
-          ) -> DrivenRun:
+def drive(
+    vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: RunDraw
+) -> DrivenRun:
     """Drive one run: the preview driver in the loop with the vehicle.
 
     The loop runs at the output sample rate.  Vehicle and neuromuscular lag
@@ -284,12 +310,15 @@ def drive(vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: 
     x_start = course.lanes[0].x_start_m - manoeuvre.lead_in_s * u - draw.start_offset_m
     x_end = course.lanes[-1].x_end_m + manoeuvre.lead_out_s * u
     steps = (x_end - x_start) / (u * dt)
-    if not steps + 401 <= len(draw.noise_white):   # before any array of n samples is made
+    if not steps + 401 <= len(draw.noise_white):  # before any array of n samples is made
         longest = (x_end - x_start) / ((len(draw.noise_white) - 401) * dt)
-        raise ManoeuvreError(f"at {u * 3.6:.4g} km/h the run would take {steps * dt:.4g} s "
-                             f"({steps:.4g} samples), longer than the {len(draw.noise_white)} "
-                             "samples of the noise record", manoeuvre.name,
-                             f"drive at least {longest * 3.6:.2g} km/h")
+        raise ManoeuvreError(
+            f"at {u * 3.6:.4g} km/h the run would take {steps * dt:.4g} s "
+            f"({steps:.4g} samples), longer than the {len(draw.noise_white)} "
+            "samples of the noise record",
+            manoeuvre.name,
+            f"drive at least {longest * 3.6:.2g} km/h",
+        )
     n = int(np.floor(steps)) + 1
     t = np.arange(n) * dt
     x = x_start + u * t
@@ -303,9 +332,15 @@ def drive(vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: 
     feed = np.zeros(n)
     for w_i, eta_i in zip(law.weights, law.eta_s, strict=True):
         feed += w_i * course.reference_path(x + u * (delay * dt + eta_i), *lanes)
-    noise = np.deg2rad(_band_noise(draw.noise_white, n, manoeuvre.sample_rate_hz,
-                                   manoeuvre.variability.noise_band_hz,
-                                   manoeuvre.variability.noise_rms_deg))
+    noise = np.deg2rad(
+        _band_noise(
+            draw.noise_white,
+            n,
+            manoeuvre.sample_rate_hz,
+            manoeuvre.variability.noise_band_hz,
+            manoeuvre.variability.noise_rms_deg,
+        )
+    )
     planned = np.zeros(n + delay)  # commands as the driver intends them
     applied = np.zeros(n + delay)  # the same plus his steering noise
     z = np.zeros(5)
@@ -313,16 +348,27 @@ def drive(vehicle: VehicleParams, manoeuvre: Manoeuvre, speed_m_s: float, draw: 
     states = np.empty((n, 5))
     for k in range(n):
         states[k] = z
-        z_ahead = law.pred_state @ z + law.pred_input @ planned[k:k + delay] if delay else z
+        z_ahead = law.pred_state @ z + law.pred_input @ planned[k : k + delay] if delay else z
         planned[k + delay] = feed[k] - law.k_row @ z_ahead
         applied[k + delay] = planned[k + delay] + noise[k]
         z = law.phi @ z + law.gamma * applied[k]
-    return DrivenRun(time_s=t, steer_angle_rad=states[:, 4].copy(), x_m=x,
-                     y_m=states[:, 0].copy(), target_y_m=target)
+    return DrivenRun(
+        time_s=t,
+        steer_angle_rad=states[:, 4].copy(),
+        x_m=x,
+        y_m=states[:, 0].copy(),
+        target_y_m=target,
+    )
 
 
-def simulate_manoeuvre(vehicle: VehicleParams, manoeuvre: str | Manoeuvre, speed_m_s: float,
-                       seed: int = 1, *, name: str | None = None) -> ClosedLoopRun:
+def simulate_manoeuvre(
+    vehicle: VehicleParams,
+    manoeuvre: str | Manoeuvre,
+    speed_m_s: float,
+    seed: int = 1,
+    *,
+    name: str | None = None,
+) -> ClosedLoopRun:
     """Run a closed-loop manoeuvre at constant speed.
 
     Parameters
@@ -348,12 +394,22 @@ def simulate_manoeuvre(vehicle: VehicleParams, manoeuvre: str | Manoeuvre, speed
     run = drive(vehicle, man, u, draw)
     peak = float(np.max(np.abs(run.steer_angle_rad)))
     if not peak <= MAX_STEER_ANGLE_RAD:
-        raise ManoeuvreError(f"the driver needed {np.rad2deg(peak):.4g} deg of handwheel angle "
-                             f"at {u * 3.6:.4g} km/h, beyond the 3 turns of a handwheel",
-                             man.name, "drive a speed and course a car can follow")
+        raise ManoeuvreError(
+            f"the driver needed {np.rad2deg(peak):.4g} deg of handwheel angle "
+            f"at {u * 3.6:.4g} km/h, beyond the 3 turns of a handwheel",
+            man.name,
+            "drive a speed and course a car can follow",
+        )
     response = respond(vehicle, run.time_s, run.steer_angle_rad, u)
     label = name or f"{man.name}_{u * 3.6:.0f}kph_seed{draw.seed}"
     trace = response.to_trace(name=label, source=label)
     clearance = man.course.clearance_m(run.x_m, run.y_m, vehicle.width_m)
-    return ClosedLoopRun(trace=trace, response=response, draw=draw, x_m=run.x_m, y_m=run.y_m,
-                         target_y_m=run.target_y_m, clearance_m=clearance)
+    return ClosedLoopRun(
+        trace=trace,
+        response=response,
+        draw=draw,
+        x_m=run.x_m,
+        y_m=run.y_m,
+        target_y_m=run.target_y_m,
+        clearance_m=clearance,
+    )

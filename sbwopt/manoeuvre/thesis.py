@@ -26,18 +26,40 @@ from ..vehicle.bicycle import G0
 from ..vehicle.params import VehicleParams, default_vehicle, kph_to_m_s
 from .simulate import simulate_manoeuvre
 
-__all__ = ["THESIS_ASSIST", "THESIS_FRICTION", "uncalibrated_thesis_vehicle", "ThesisRun", "Envelope", "RunMeasures", "THESIS_RUNS", "THESIS_ENVELOPE",
-           "TABLE4_RATE_NM_PER_DEG", "thesis_vehicle", "thesis_trace", "write_thesis_problems",
-           "measure", "regression_rate_nm_per_deg", "envelope_violations", "speed_rates",
-           "REGENERATION_RTOL", "regeneration_mismatch"]
+__all__ = [
+    "THESIS_ASSIST",
+    "THESIS_FRICTION",
+    "uncalibrated_thesis_vehicle",
+    "ThesisRun",
+    "Envelope",
+    "RunMeasures",
+    "THESIS_RUNS",
+    "THESIS_ENVELOPE",
+    "TABLE4_RATE_NM_PER_DEG",
+    "thesis_vehicle",
+    "thesis_trace",
+    "write_thesis_problems",
+    "measure",
+    "regression_rate_nm_per_deg",
+    "envelope_violations",
+    "speed_rates",
+    "REGENERATION_RTOL",
+    "regeneration_mismatch",
+]
 
 #: the assist's valve curve of the thesis vehicle (``sbwopt problems calibrate``)
-THESIS_ASSIST: dict[str, float] = {"valve_saturation_torque_nm": 11.85, "boost_exponent": 2.474,
-                                   "speed_gain_min": 0.8717}
+THESIS_ASSIST: dict[str, float] = {
+    "valve_saturation_torque_nm": 11.85,
+    "boost_exponent": 2.474,
+    "speed_gain_min": 0.8717,
+}
 #: the thesis vehicle's column and rack friction (``sbwopt problems calibrate``)
 THESIS_FRICTION: dict[str, float] = {
-    "column_friction_nm": 0.8412, "column_stiffness_nm_per_rad": 49.18,
-    "rack_friction_nm": 0.5403, "rack_stiffness_nm_per_rad": 30.75}
+    "column_friction_nm": 0.8412,
+    "column_stiffness_nm_per_rad": 49.18,
+    "rack_friction_nm": 0.5403,
+    "rack_stiffness_nm_per_rad": 30.75,
+}
 #: Table 4: average spring slope per speed, N·m/deg
 TABLE4_RATE_NM_PER_DEG = {48: 0.102, 64: 0.129, 97: 0.280}
 #: runs per speed (thesis s3.1.1)
@@ -88,7 +110,8 @@ class ThesisRun:
 THESIS_RUNS: tuple[ThesisRun, ...] = tuple(
     ThesisRun(man, kph, k)
     for man, kph in (("iso3888-1", 48), ("iso3888-1", 64), ("highway-lane-change", 97))
-    for k in range(1, RUNS_PER_SPEED + 1))
+    for k in range(1, RUNS_PER_SPEED + 1)
+)
 
 
 @dataclass(frozen=True)
@@ -110,7 +133,10 @@ class Envelope:
     peak_torque_nm: tuple[float, float] = (3.5, 5.5)
     peak_lat_accel_g: tuple[float, float] = (0.25, 0.45)
     peak_angle_deg: tuple[tuple[int, tuple[float, float]], ...] = (
-        (48, (30.0, 50.0)), (64, (30.0, 50.0)), (97, (12.0, 30.0)))
+        (48, (30.0, 50.0)),
+        (64, (30.0, 50.0)),
+        (97, (12.0, 30.0)),
+    )
     rate_tolerance: float = 0.35
 
     def angle_range(self, speed_kph: int) -> tuple[float, float]:
@@ -167,15 +193,20 @@ def measure(trace: Trace) -> RunMeasures:
         If the trace has no lateral acceleration column.
     """
     if trace.lat_accel_m_s2 is None:
-        raise InputFileError("trace has no lat_accel_m_s2 column", trace.source or trace.name,
-                             "regenerate it with sbwopt simulate")
+        raise InputFileError(
+            "trace has no lat_accel_m_s2 column",
+            trace.source or trace.name,
+            "regenerate it with sbwopt simulate",
+        )
     return RunMeasures(
         peak_torque_nm=float(np.max(np.abs(trace.torque_nm))),
         peak_lat_accel_g=float(np.max(np.abs(trace.lat_accel_m_s2)) / G0),
         peak_angle_deg=float(np.rad2deg(np.max(np.abs(trace.steer_angle_rad)))),
         peak_rate_deg_s=float(np.rad2deg(np.max(np.abs(trace.steer_rate_rad_s)))),
         regression_rate_nm_per_deg=regression_rate_nm_per_deg(trace),
-        samples=trace.n, duration_s=trace.duration_s)
+        samples=trace.n,
+        duration_s=trace.duration_s,
+    )
 
 
 def uncalibrated_thesis_vehicle() -> VehicleParams:
@@ -203,8 +234,9 @@ def thesis_trace(run: ThesisRun, vehicle: VehicleParams | None = None) -> Trace:
     return simulate_manoeuvre(veh, run.manoeuvre, run.speed_m_s, run.seed, name=name).trace
 
 
-def write_thesis_problems(out_dir: str | Path, vehicle: VehicleParams | None = None
-                          ) -> dict[ThesisRun, Trace]:
+def write_thesis_problems(
+    out_dir: str | Path, vehicle: VehicleParams | None = None
+) -> dict[ThesisRun, Trace]:
     """Generate and write the twelve thesis runs as trace CSVs.
 
     Parameters
@@ -231,12 +263,19 @@ def write_thesis_problems(out_dir: str | Path, vehicle: VehicleParams | None = N
 def speed_rates(measures: Mapping[ThesisRun, RunMeasures]) -> dict[int, float]:
     """Per speed, the regression rate averaged over its runs, N·m/deg."""
     speeds = sorted({run.speed_kph for run in measures})
-    return {kph: float(np.mean([m.regression_rate_nm_per_deg for r, m in measures.items()
-                                if r.speed_kph == kph])) for kph in speeds}
+    return {
+        kph: float(
+            np.mean(
+                [m.regression_rate_nm_per_deg for r, m in measures.items() if r.speed_kph == kph]
+            )
+        )
+        for kph in speeds
+    }
 
 
-def envelope_violations(measures: dict[ThesisRun, RunMeasures],
-                        envelope: Envelope = THESIS_ENVELOPE) -> list[str]:
+def envelope_violations(
+    measures: dict[ThesisRun, RunMeasures], envelope: Envelope = THESIS_ENVELOPE
+) -> list[str]:
     """Every way a set of runs leaves the envelope (empty when all is inside).
 
     Parameters
@@ -253,28 +292,36 @@ def envelope_violations(measures: dict[ThesisRun, RunMeasures],
     """
     out = []
     for run, m in measures.items():
-        checks = (("peak |torque|", m.peak_torque_nm, envelope.peak_torque_nm, "N*m"),
-                  ("peak |a_y|", m.peak_lat_accel_g, envelope.peak_lat_accel_g, "g"),
-                  ("peak |angle|", m.peak_angle_deg, envelope.angle_range(run.speed_kph), "deg"))
+        checks = (
+            ("peak |torque|", m.peak_torque_nm, envelope.peak_torque_nm, "N*m"),
+            ("peak |a_y|", m.peak_lat_accel_g, envelope.peak_lat_accel_g, "g"),
+            ("peak |angle|", m.peak_angle_deg, envelope.angle_range(run.speed_kph), "deg"),
+        )
         for label, value, (lo, hi), unit in checks:
             if not lo <= value <= hi:
-                out.append(f"{run.filename}: {label} = {value:.3f} {unit} is outside "
-                           f"[{lo:g}, {hi:g}]")
+                out.append(
+                    f"{run.filename}: {label} = {value:.3f} {unit} is outside [{lo:g}, {hi:g}]"
+                )
     rates = speed_rates(measures)
     for kph, rate in rates.items():
         ref = TABLE4_RATE_NM_PER_DEG.get(kph)
         if ref is not None and abs(rate / ref - 1.0) > envelope.rate_tolerance:
-            out.append(f"{kph} km/h: mean regression rate {rate:.4f} N*m/deg is more than "
-                       f"{envelope.rate_tolerance:.0%} from Table 4's {ref:g}")
+            out.append(
+                f"{kph} km/h: mean regression rate {rate:.4f} N*m/deg is more than "
+                f"{envelope.rate_tolerance:.0%} from Table 4's {ref:g}"
+            )
     ordered = [rates[k] for k in sorted(rates)]
     if any(b <= a for a, b in zip(ordered[:-1], ordered[1:], strict=True)):
-        out.append("the mean regression rate does not rise with speed: " +
-                   ", ".join(f"{k} km/h {rates[k]:.4f}" for k in sorted(rates)))
+        out.append(
+            "the mean regression rate does not rise with speed: "
+            + ", ".join(f"{k} km/h {rates[k]:.4f}" for k in sorted(rates))
+        )
     return out
 
 
-def regeneration_mismatch(stored: Trace, fresh: Trace, rtol: float = REGENERATION_RTOL
-                          ) -> str | None:
+def regeneration_mismatch(
+    stored: Trace, fresh: Trace, rtol: float = REGENERATION_RTOL
+) -> str | None:
     """Where a stored trace departs from a fresh generation beyond ``rtol``, or ``None``.
 
     Sample ``i`` of a channel ``x`` matches when
@@ -306,6 +353,8 @@ def regeneration_mismatch(stored: Trace, fresh: Trace, rtol: float = REGENERATIO
         bad = np.abs(x - y) > rtol * np.maximum(np.abs(y), scale)
         if bad.any():
             i = int(np.argmax(bad))
-            return (f"{name} at sample {i + 1} is {x[i]:.10g}, a fresh generation gives "
-                    f"{y[i]:.10g} (relative tolerance {rtol:g})")
+            return (
+                f"{name} at sample {i + 1} is {x[i]:.10g}, a fresh generation gives "
+                f"{y[i]:.10g} (relative tolerance {rtol:g})"
+            )
     return None

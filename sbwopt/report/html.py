@@ -22,8 +22,15 @@ import pandas as pd
 
 from .plots import metric_label, metric_unit
 
-__all__ = ["EmbeddedFigure", "ThesisRow", "ReportContent", "render_report", "esc",
-           "fmt_number", "design_id_html"]
+__all__ = [
+    "EmbeddedFigure",
+    "ThesisRow",
+    "ReportContent",
+    "render_report",
+    "esc",
+    "fmt_number",
+    "design_id_html",
+]
 
 #: CSS px per figure inch (the browser's reference pixel)
 PX_PER_IN = 96
@@ -163,13 +170,19 @@ def design_id_html(design_id: Any) -> str:
     return "+<wbr>".join(f'<span class="np">{esc(p)}</span>' for p in parts)
 
 
-def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], kinds: Sequence[str],
-           row_classes: Sequence[str] | None = None, css: str = "") -> str:
+def _table(
+    headers: Sequence[str],
+    rows: Sequence[Sequence[str]],
+    kinds: Sequence[str],
+    row_classes: Sequence[str] | None = None,
+    css: str = "",
+) -> str:
     """An HTML table from already-escaped header and cell strings.
 
     ``kinds`` gives each column's class: ``"num"`` (right-aligned numbers),
     ``"id"`` (design ids that may wrap) or ``""``.
     """
+
     def cls(kind: str) -> str:
         return f' class="{kind}"' if kind else ""
 
@@ -179,8 +192,10 @@ def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], kinds: Sequenc
         rc = cls(row_classes[n]) if row_classes else ""
         tds = "".join(f"<td{cls(k)}>{c}</td>" for c, k in zip(row, kinds, strict=True))
         body.append(f"<tr{rc}>{tds}</tr>")
-    return (f'<div class="scroll"><table{cls(css)}><thead><tr>{th}</tr></thead>'
-            f"<tbody>{''.join(body)}</tbody></table></div>")
+    return (
+        f'<div class="scroll"><table{cls(css)}><thead><tr>{th}</tr></thead>'
+        f"<tbody>{''.join(body)}</tbody></table></div>"
+    )
 
 
 def _header(name: str) -> str:
@@ -330,10 +345,17 @@ def _epsilon(t: ThesisRow) -> str:
 
 def _thesis_section(c: ReportContent) -> str:
     if not c.thesis:
-        return ('<p class="note">This study lists no thesis designs (its catalogues do not '
-                "hold the thesis's parts).</p>")
-    headers = ["thesis design", "design in this study", "status", "dominated by",
-               "ε to the<br>front"] + [_header(o) for o in c.objectives]
+        return (
+            '<p class="note">This study lists no thesis designs (its catalogues do not '
+            "hold the thesis's parts).</p>"
+        )
+    headers = [
+        "thesis design",
+        "design in this study",
+        "status",
+        "dominated by",
+        "ε to the<br>front",
+    ] + [_header(o) for o in c.objectives]
     kinds = ["", "id", "", "id"] + ["num"] * (1 + len(c.objectives))
     rows, classes = [], []
     for t in c.thesis:
@@ -341,19 +363,29 @@ def _thesis_section(c: ReportContent) -> str:
         if t.in_space and t.design_id == c.chosen_id:
             ident += ' <span class="tag chosen">chosen</span>'
         vals = [fmt_number(t.values.get(o)) if t.values else "–" for o in c.objectives]
-        rows.append([f'<b>{esc(t.short)}</b><span class="label">{esc(t.label)}</span>', ident,
-                     _status_tag(t),
-                     _dominated_by(t.dominated_by) if t.in_space else "–", _epsilon(t)]
-                    + vals)
+        rows.append(
+            [
+                f'<b>{esc(t.short)}</b><span class="label">{esc(t.label)}</span>',
+                ident,
+                _status_tag(t),
+                _dominated_by(t.dominated_by) if t.in_space else "–",
+                _epsilon(t),
+            ]
+            + vals
+        )
         classes.append("chosen" if t.in_space and t.design_id == c.chosen_id else "thesis")
     n_in = sum(t.in_space for t in c.thesis)
     n_front = sum(t.on_front for t in c.thesis)
-    lead = (f"<p>{n_in} of the thesis's {len(c.thesis)} designs are in this study's design "
-            f"space; {n_front} of them {'is' if n_front == 1 else 'are'} on the front.</p>")
+    lead = (
+        f"<p>{n_in} of the thesis's {len(c.thesis)} designs are in this study's design "
+        f"space; {n_front} of them {'is' if n_front == 1 else 'are'} on the front.</p>"
+    )
     if c.thesis_power_flow:
-        lead += (f'<p class="note">Power flow of these problems against the thesis (its parts '
-                 f"and heuristic, Tables 8–10; <code>sbwopt thesis-tables</code>): "
-                 f"{esc(c.thesis_power_flow)}</p>")
+        lead += (
+            f'<p class="note">Power flow of these problems against the thesis (its parts '
+            f"and heuristic, Tables 8–10; <code>sbwopt thesis-tables</code>): "
+            f"{esc(c.thesis_power_flow)}</p>"
+        )
     return lead + _table(headers, rows, kinds, classes)
 
 
@@ -375,19 +407,25 @@ def _front_section(c: ReportContent) -> str:
             tags += f' <span class="tag front">thesis {esc(shorts[did])}</span>'
         if did == c.chosen_id:
             tags += ' <span class="tag chosen">chosen</span>'
-        rows.append([str(k + 1), f'<code>{design_id_html(did)}</code>{tags}', esc(parts[k])]
-                    + [fmt_number(values[m][k]) for m in cols])
+        rows.append(
+            [str(k + 1), f"<code>{design_id_html(did)}</code>{tags}", esc(parts[k])]
+            + [fmt_number(values[m][k]) for m in cols]
+        )
         classes.append("chosen" if did == c.chosen_id else "")
     table = _table(headers, rows, kinds, classes)
     first = esc(c.objectives[0])
-    lead = (f"<p>{c.front_total} design{'s' if c.front_total != 1 else ''} on the front, "
-            f"sorted by <code>{first}</code> (ties by the next objectives). Energies are "
-            "means over the problems.</p>")
+    lead = (
+        f"<p>{c.front_total} design{'s' if c.front_total != 1 else ''} on the front, "
+        f"sorted by <code>{first}</code> (ties by the next objectives). Energies are "
+        "means over the problems.</p>"
+    )
     if len(df) < c.front_total:
-        lead += (f'<p class="note">Only the first {len(df)} of {c.front_total} front designs '
-                 'are listed here; <a href="pareto.csv"><code>pareto.csv</code></a> beside '
-                 "this report has all of them (and <code>designs.csv</code> every evaluated "
-                 "design).</p>")
+        lead += (
+            f'<p class="note">Only the first {len(df)} of {c.front_total} front designs '
+            'are listed here; <a href="pareto.csv"><code>pareto.csv</code></a> beside '
+            "this report has all of them (and <code>designs.csv</code> every evaluated "
+            "design).</p>"
+        )
     return lead + table
 
 
@@ -396,8 +434,10 @@ def _chosen_section(c: ReportContent) -> str:
         return '<p class="note">No design was chosen for the torque plots.</p>'
     df = c.chosen_problems
     if not len(df):
-        return (f"<p>Design <code>{design_id_html(c.chosen_id)}</code>. Its allocations were "
-                "not passed to the report, so the torque figures are left out.</p>")
+        return (
+            f"<p>Design <code>{design_id_html(c.chosen_id)}</code>. Its allocations were "
+            "not passed to the report, so the torque figures are left out.</p>"
+        )
     out = [f"<p>Design <code>{design_id_html(c.chosen_id)}</code>, per problem:</p>"]
     if len(df):
         metric_cols = [m for m in df.columns if m not in ("problem", "feasible", "violations")]
@@ -406,10 +446,12 @@ def _chosen_section(c: ReportContent) -> str:
         rows = []
         for rec in df.to_dict("records"):
             ok = bool(rec.get("feasible", True))
-            held = '<span class="yes">yes</span>' if ok else \
-                f'<span class="no">no</span>: {esc(rec.get("violations", ""))}'
-            rows.append([esc(rec["problem"])] + [fmt_number(rec[m]) for m in metric_cols]
-                        + [held])
+            held = (
+                '<span class="yes">yes</span>'
+                if ok
+                else f'<span class="no">no</span>: {esc(rec.get("violations", ""))}'
+            )
+            rows.append([esc(rec["problem"])] + [fmt_number(rec[m]) for m in metric_cols] + [held])
         out.append(_table(headers, rows, kinds))
     return "".join(out)
 
@@ -417,26 +459,36 @@ def _chosen_section(c: ReportContent) -> str:
 def _figure(f: EmbeddedFigure) -> str:
     data = base64.b64encode(f.png).decode("ascii")
     width = int(round(f.width_in * PX_PER_IN))
-    return (f'<figure id="{esc(f.anchor)}"><h3>{esc(f.title)}</h3>'
-            f'<img src="data:image/png;base64,{data}" width="{width}" '
-            f'alt="{esc(f.title)}">'
-            f"<figcaption>{f.caption_html} <span class=\"note\">(also "
-            f"<code>{esc(f.filename)}</code>)</span></figcaption></figure>")
+    return (
+        f'<figure id="{esc(f.anchor)}"><h3>{esc(f.title)}</h3>'
+        f'<img src="data:image/png;base64,{data}" width="{width}" '
+        f'alt="{esc(f.title)}">'
+        f'<figcaption>{f.caption_html} <span class="note">(also '
+        f"<code>{esc(f.filename)}</code>)</span></figcaption></figure>"
+    )
 
 
 def _overview(c: ReportContent) -> str:
     counts = dict(c.counts)
-    labels = {"designs": "designs in the space", "evaluated_this_run": "evaluated this run",
-              "resumed": "resumed from a previous run", "feasible": "feasible",
-              "pareto": "on the front"}
-    cards = "".join(f'<div class="card"><div class="v">{fmt_number(v)}</div>'
-                    f'<div class="k">{esc(labels.get(k, k.replace("_", " ")))}</div></div>'
-                    for k, v in counts.items())
+    labels = {
+        "designs": "designs in the space",
+        "evaluated_this_run": "evaluated this run",
+        "resumed": "resumed from a previous run",
+        "feasible": "feasible",
+        "pareto": "on the front",
+    }
+    cards = "".join(
+        f'<div class="card"><div class="v">{fmt_number(v)}</div>'
+        f'<div class="k">{esc(labels.get(k, k.replace("_", " ")))}</div></div>'
+        for k, v in counts.items()
+    )
     timings = {k.replace("_", " "): v for k, v in c.timings_s.items()}
     alloc = dict(c.allocation)
     # values are HTML: escaped text, or numbers from fmt_number
-    setup = {"objectives": esc(", ".join(c.objectives)),
-             "allocation": esc(alloc.get("strategy", "–"))}
+    setup = {
+        "objectives": esc(", ".join(c.objectives)),
+        "allocation": esc(alloc.get("strategy", "–")),
+    }
     if alloc.get("pi_max_nm2") not in (None, ""):
         setup["PI budget (N·m²)"] = fmt_number(alloc.get("pi_max_nm2"))
     for k, v in alloc.items():
@@ -445,19 +497,27 @@ def _overview(c: ReportContent) -> str:
     setup["constraints"] = esc(_json_text(dict(c.constraints))) if c.constraints else "none"
     setup_html = _table(["", ""], [[esc(k), v] for k, v in setup.items()], ["", ""], css="kv")
     timing_html = _kv_table(timings, _seconds) if timings else '<p class="note">–</p>'
-    return (f'<div class="cards">{cards}</div><div class="cols">'
-            f"<div><h3>Study</h3>{setup_html}</div>"
-            f"<div><h3>Timings</h3>{timing_html}</div></div>")
+    return (
+        f'<div class="cards">{cards}</div><div class="cols">'
+        f"<div><h3>Study</h3>{setup_html}</div>"
+        f"<div><h3>Timings</h3>{timing_html}</div></div>"
+    )
 
 
 def _statuses(c: ReportContent) -> str:
     if not c.solver_statuses:
         return '<p class="note">No statuses recorded.</p>'
-    rows = [[f"<code>{esc(k)}</code>", fmt_number(v)] for k, v in
-            sorted(c.solver_statuses.items(), key=lambda kv: (-_as_float(kv[1]), str(kv[0])))]
-    return ("<p>How the allocations ended (<code>ok</code> for the heuristic, the solver's "
-            "status for the optimal strategy), as the search counted them.</p>"
-            + _table(["status", "count"], rows, ["", "num"]))
+    rows = [
+        [f"<code>{esc(k)}</code>", fmt_number(v)]
+        for k, v in sorted(
+            c.solver_statuses.items(), key=lambda kv: (-_as_float(kv[1]), str(kv[0]))
+        )
+    ]
+    return (
+        "<p>How the allocations ended (<code>ok</code> for the heuristic, the solver's "
+        "status for the optimal strategy), as the search counted them.</p>"
+        + _table(["status", "count"], rows, ["", "num"])
+    )
 
 
 def _as_float(v: Any) -> float:
@@ -487,8 +547,11 @@ def render_report(c: ReportContent) -> str:
     nav = "".join(f'<a href="#{esc(a)}">{esc(t)}</a>' for a, t in nav_items)
     pairs = [_figure(figs[a]) for a in figs if a in ("pareto-pairs", "energy-bars")]
     torque = [_figure(figs[a]) for a in figs if a in ("torque-time", "torque-rate")]
-    others = [_figure(f) for f in c.figures
-              if f.anchor not in ("pareto-pairs", "energy-bars", "torque-time", "torque-rate")]
+    others = [
+        _figure(f)
+        for f in c.figures
+        if f.anchor not in ("pareto-pairs", "energy-bars", "torque-time", "torque-rate")
+    ]
     title = f"sbwopt Pareto study: {esc(c.study_name)}"
     src = f" from <code>{esc(c.study_file)}</code>" if c.study_file else ""
     return f"""<!DOCTYPE html>

@@ -35,15 +35,35 @@ from matplotlib.patches import Rectangle
 if TYPE_CHECKING:
     from matplotlib.typing import RcKeyType
 
-__all__ = ["UNIT_SUFFIXES", "AxisScale", "ThesisPoint", "ProblemPick", "metric_unit",
-           "metric_label", "axis_scale", "configuration_kind", "select_problems",
-           "pareto_pairs_figure", "torque_time_figure", "torque_rate_figure",
-           "energy_bars_figure", "png_bytes", "figure_width_in"]
+__all__ = [
+    "UNIT_SUFFIXES",
+    "AxisScale",
+    "ThesisPoint",
+    "ProblemPick",
+    "metric_unit",
+    "metric_label",
+    "axis_scale",
+    "configuration_kind",
+    "select_problems",
+    "pareto_pairs_figure",
+    "torque_time_figure",
+    "torque_rate_figure",
+    "energy_bars_figure",
+    "png_bytes",
+    "figure_width_in",
+]
 
 #: metric-name suffix -> unit, longest suffixes first (``_nm2`` before ``_nm``)
 UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
-    ("_nm_per_rad", "N·m/rad"), ("_nm2", "N·m²"), ("_usd", "USD"), ("_pct", "%"),
-    ("_kg", "kg"), ("_nm", "N·m"), ("_j", "J"), ("_w", "W"), ("_a", "A"),
+    ("_nm_per_rad", "N·m/rad"),
+    ("_nm2", "N·m²"),
+    ("_usd", "USD"),
+    ("_pct", "%"),
+    ("_kg", "kg"),
+    ("_nm", "N·m"),
+    ("_j", "J"),
+    ("_w", "W"),
+    ("_a", "A"),
 )
 
 #: short readable names of the usual objectives
@@ -63,10 +83,20 @@ C_FRONT, C_FEASIBLE, C_INFEASIBLE = "#1f77b4", "#c4c4c4", "#e7969c"
 C_THESIS_FRONT = "#ffbf00"
 
 _RC: dict[RcKeyType, Any] = {
-    "font.size": 9.5, "axes.titlesize": 10, "axes.labelsize": 9.5, "xtick.labelsize": 8.5,
-    "ytick.labelsize": 8.5, "legend.fontsize": 8.5, "axes.grid": True, "grid.alpha": 0.35,
-    "grid.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
-    "savefig.facecolor": "white", "figure.facecolor": "white"}
+    "font.size": 9.5,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9.5,
+    "xtick.labelsize": 8.5,
+    "ytick.labelsize": 8.5,
+    "legend.fontsize": 8.5,
+    "axes.grid": True,
+    "grid.alpha": 0.35,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "savefig.facecolor": "white",
+    "figure.facecolor": "white",
+}
 
 #: width of every report figure, inches (the HTML shows them at 96 px per inch)
 _WIDTH_IN = 9.6
@@ -175,8 +205,9 @@ def axis_scale(name: str, values: np.ndarray, *, decades: float = 2.0) -> AxisSc
     vmin = float(meaningful.min())
     if vmax / vmin <= 10.0**decades:
         return AxisScale(name)
-    floor = max(10.0 ** (math.floor(math.log10(vmin)) - 1),
-                10.0 ** (math.floor(math.log10(vmax)) - 6))
+    floor = max(
+        10.0 ** (math.floor(math.log10(vmin)) - 1), 10.0 ** (math.floor(math.log10(vmax)) - 6)
+    )
     clip = floor if np.any(v < floor) else None
     return AxisScale(name, log=True, clip_at=clip)
 
@@ -189,6 +220,7 @@ def configuration_kind(spring_id, brake_id, motor_id) -> np.ndarray:
     spring_id, brake_id, motor_id : array-like of str
         Part ids, empty (or missing) where the part is absent.
     """
+
     def present(ids) -> np.ndarray:
         s = pd.Series(ids, dtype=object).fillna("").astype(str).str.strip()
         return (s != "").to_numpy()
@@ -211,8 +243,11 @@ def png_bytes(fig: Figure, dpi: int = 150) -> bytes:
     return buf.getvalue()
 
 
-def _new_figure(width_in: float, height_in: float,
-                layout: Literal["constrained", "compressed", "tight"] | None = "constrained") -> Figure:
+def _new_figure(
+    width_in: float,
+    height_in: float,
+    layout: Literal["constrained", "compressed", "tight"] | None = "constrained",
+) -> Figure:
     """A figure on an Agg canvas; ``layout=None`` for the fixed margins of :func:`_margins`."""
     fig = Figure(figsize=(width_in, height_in), layout=layout)
     FigureCanvasAgg(fig)
@@ -246,12 +281,30 @@ class ThesisPoint:
 
 
 _THESIS_STYLE = {
-    "front": {"marker": "D", "s": 46, "facecolor": C_THESIS_FRONT, "edgecolor": "#000000",
-              "linewidths": 0.9, "label": "thesis design, on the front"},
-    "dominated": {"marker": "D", "s": 42, "facecolor": "#ffffff", "edgecolor": "#000000",
-                  "linewidths": 1.1, "label": "thesis design, dominated"},
-    "infeasible": {"marker": "D", "s": 42, "facecolor": "#ffffff", "edgecolor": C_SBW,
-                   "linewidths": 1.3, "label": "thesis design, infeasible"},
+    "front": {
+        "marker": "D",
+        "s": 46,
+        "facecolor": C_THESIS_FRONT,
+        "edgecolor": "#000000",
+        "linewidths": 0.9,
+        "label": "thesis design, on the front",
+    },
+    "dominated": {
+        "marker": "D",
+        "s": 42,
+        "facecolor": "#ffffff",
+        "edgecolor": "#000000",
+        "linewidths": 1.1,
+        "label": "thesis design, dominated",
+    },
+    "infeasible": {
+        "marker": "D",
+        "s": 42,
+        "facecolor": "#ffffff",
+        "edgecolor": C_SBW,
+        "linewidths": 1.3,
+        "label": "thesis design, infeasible",
+    },
 }
 
 
@@ -276,8 +329,13 @@ class _Layers:
     n_feasible: int
 
 
-def _layers(designs: pd.DataFrame, objectives: Sequence[str], max_background: int,
-            max_infeasible: int, seed: int = 0) -> _Layers:
+def _layers(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    max_background: int,
+    max_infeasible: int,
+    seed: int = 0,
+) -> _Layers:
     vals = designs[list(objectives)].to_numpy(dtype=float)
     finite = np.all(np.isfinite(vals), axis=1)
     feasible = _bool_column(designs, "feasible") & finite
@@ -290,13 +348,24 @@ def _layers(designs: pd.DataFrame, objectives: Sequence[str], max_background: in
         background = np.sort(rng.choice(background, max_background, replace=False))
     if n_inf > max_infeasible:
         infeasible = np.array([], dtype=int)
-    return _Layers(infeasible=infeasible, feasible=background, front=np.flatnonzero(front),
-                   n_infeasible=n_inf, n_feasible=n_bg)
+    return _Layers(
+        infeasible=infeasible,
+        feasible=background,
+        front=np.flatnonzero(front),
+        n_infeasible=n_inf,
+        n_feasible=n_bg,
+    )
 
 
-def pareto_pairs_figure(designs: pd.DataFrame, objectives: Sequence[str],
-                        thesis: Sequence[ThesisPoint] = (), chosen_id: str | None = None, *,
-                        max_background: int = 20000, max_infeasible: int = 5000) -> Figure:
+def pareto_pairs_figure(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    thesis: Sequence[ThesisPoint] = (),
+    chosen_id: str | None = None,
+    *,
+    max_background: int = 20000,
+    max_infeasible: int = 5000,
+) -> Figure:
     """Scatter plots of every pair of objectives (a strip plot for one objective).
 
     Feasible designs are light grey, infeasible ones faint red crosses (left
@@ -341,8 +410,12 @@ def pareto_pairs_figure(designs: pd.DataFrame, objectives: Sequence[str],
         return _corner_figure(designs, objectives, layers, thesis, chosen_id)
 
 
-def _scales(designs: pd.DataFrame, objectives: Sequence[str], layers: _Layers,
-            thesis: Sequence[ThesisPoint]) -> dict[str, AxisScale]:
+def _scales(
+    designs: pd.DataFrame,
+    objectives: Sequence[str],
+    layers: _Layers,
+    thesis: Sequence[ThesisPoint],
+) -> dict[str, AxisScale]:
     shown = np.concatenate([layers.feasible, layers.front])
     if shown.size == 0:
         shown = layers.infeasible
@@ -358,44 +431,134 @@ def _legend_handles(layers: _Layers, thesis: Sequence[ThesisPoint], chosen: bool
     h = []
     if layers.n_infeasible:
         note = "" if layers.infeasible.size else ", not drawn"
-        h.append(Line2D([], [], ls="none", marker="x", ms=4, color=C_INFEASIBLE,
-                        label=f"infeasible ({layers.n_infeasible}{note})"))
+        h.append(
+            Line2D(
+                [],
+                [],
+                ls="none",
+                marker="x",
+                ms=4,
+                color=C_INFEASIBLE,
+                label=f"infeasible ({layers.n_infeasible}{note})",
+            )
+        )
     if layers.n_feasible:
-        drawn = "" if layers.feasible.size == layers.n_feasible else \
-            f"; {layers.feasible.size} drawn"
-        h.append(Line2D([], [], ls="none", marker="o", ms=4, color=C_FEASIBLE,
-                        label=f"feasible, dominated ({layers.n_feasible}{drawn})"))
-    h.append(Line2D([], [], ls="none", marker="o", ms=5, mfc=C_FRONT, mec="#08306b", mew=0.5,
-                    label=f"Pareto front ({layers.front.size})"))
+        drawn = (
+            "" if layers.feasible.size == layers.n_feasible else f"; {layers.feasible.size} drawn"
+        )
+        h.append(
+            Line2D(
+                [],
+                [],
+                ls="none",
+                marker="o",
+                ms=4,
+                color=C_FEASIBLE,
+                label=f"feasible, dominated ({layers.n_feasible}{drawn})",
+            )
+        )
+    h.append(
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker="o",
+            ms=5,
+            mfc=C_FRONT,
+            mec="#08306b",
+            mew=0.5,
+            label=f"Pareto front ({layers.front.size})",
+        )
+    )
     if chosen:
-        h.append(Line2D([], [], ls="none", marker="o", ms=10, mfc="none", mec="#000000",
-                        mew=1.2, label="chosen design (torque plots)"))
+        h.append(
+            Line2D(
+                [],
+                [],
+                ls="none",
+                marker="o",
+                ms=10,
+                mfc="none",
+                mec="#000000",
+                mew=1.2,
+                label="chosen design (torque plots)",
+            )
+        )
     for status in ("front", "dominated", "infeasible"):
         if any(t.status == status for t in thesis):
             st = _THESIS_STYLE[status]
-            h.append(Line2D([], [], ls="none", marker="D", ms=6, mfc=st["facecolor"],
-                            mec=st["edgecolor"], mew=st["linewidths"], label=st["label"]))
+            h.append(
+                Line2D(
+                    [],
+                    [],
+                    ls="none",
+                    marker="D",
+                    ms=6,
+                    mfc=st["facecolor"],
+                    mec=st["edgecolor"],
+                    mew=st["linewidths"],
+                    label=st["label"],
+                )
+            )
     return h
 
 
-def _draw_layers(ax, x: np.ndarray, y: np.ndarray, layers: _Layers, chosen_mask: np.ndarray,
-                 front_size: float) -> None:
+def _draw_layers(
+    ax, x: np.ndarray, y: np.ndarray, layers: _Layers, chosen_mask: np.ndarray, front_size: float
+) -> None:
     if layers.infeasible.size:
-        ax.scatter(x[layers.infeasible], y[layers.infeasible], s=7, marker="x",
-                   c=C_INFEASIBLE, linewidths=0.6, alpha=0.6, zorder=1, rasterized=True)
+        ax.scatter(
+            x[layers.infeasible],
+            y[layers.infeasible],
+            s=7,
+            marker="x",
+            c=C_INFEASIBLE,
+            linewidths=0.6,
+            alpha=0.6,
+            zorder=1,
+            rasterized=True,
+        )
     if layers.feasible.size:
-        ax.scatter(x[layers.feasible], y[layers.feasible], s=9, c=C_FEASIBLE,
-                   edgecolors="none", zorder=2, rasterized=True)
+        ax.scatter(
+            x[layers.feasible],
+            y[layers.feasible],
+            s=9,
+            c=C_FEASIBLE,
+            edgecolors="none",
+            zorder=2,
+            rasterized=True,
+        )
     if layers.front.size:
-        ax.scatter(x[layers.front], y[layers.front], s=front_size, c=C_FRONT,
-                   edgecolors="#08306b", linewidths=0.4, zorder=3)
+        ax.scatter(
+            x[layers.front],
+            y[layers.front],
+            s=front_size,
+            c=C_FRONT,
+            edgecolors="#08306b",
+            linewidths=0.4,
+            zorder=3,
+        )
     if chosen_mask.any():
-        ax.scatter(x[chosen_mask], y[chosen_mask], s=110, facecolors="none",
-                   edgecolors="#000000", linewidths=1.2, zorder=4)
+        ax.scatter(
+            x[chosen_mask],
+            y[chosen_mask],
+            s=110,
+            facecolors="none",
+            edgecolors="#000000",
+            linewidths=1.2,
+            zorder=4,
+        )
 
 
-def _draw_thesis(ax, thesis: Sequence[ThesisPoint], xname: str, yname: str | None,
-                 xscale: AxisScale, yscale: AxisScale | None, ykind: dict | None = None):
+def _draw_thesis(
+    ax,
+    thesis: Sequence[ThesisPoint],
+    xname: str,
+    yname: str | None,
+    xscale: AxisScale,
+    yscale: AxisScale | None,
+    ykind: dict | None = None,
+):
     """Draw the thesis markers; returns (points in data coords, labels) for labelling."""
     pts, labels = [], []
     for status in ("front", "dominated", "infeasible"):
@@ -449,19 +612,33 @@ def _place_labels(fig: Figure, ax, pts, labels) -> None:
         cands = []
         for r in (4.0, 9.0, 15.0, 22.0):
             rr = r * scale
-            cands += [(rr, rr * 0.6), (rr, -rr * 0.6 - h), (-rr - w, rr * 0.6),
-                      (-rr - w, -rr * 0.6 - h), (-w / 2, rr), (-w / 2, -rr - h),
-                      (rr + 2 * scale, -h / 2), (-rr - w - 2 * scale, -h / 2)]
+            cands += [
+                (rr, rr * 0.6),
+                (rr, -rr * 0.6 - h),
+                (-rr - w, rr * 0.6),
+                (-rr - w, -rr * 0.6 - h),
+                (-w / 2, rr),
+                (-w / 2, -rr - h),
+                (rr + 2 * scale, -h / 2),
+                (-rr - w - 2 * scale, -h / 2),
+            ]
         others = np.delete(disp, i, axis=0)
         best, best_cost = cands[0], np.inf
         for dx, dy in cands:
             box = (px + dx, py + dy, px + dx + w, py + dy + h)
-            outside = (box[0] < ax_box.x0 or box[2] > ax_box.x1 or box[1] < ax_box.y0
-                       or box[3] > ax_box.y1)
+            outside = (
+                box[0] < ax_box.x0
+                or box[2] > ax_box.x1
+                or box[1] < ax_box.y0
+                or box[3] > ax_box.y1
+            )
             cost = sum(_overlap(box, b) for b in placed)
-            hit = np.count_nonzero((others[:, 0] > box[0] - pad) & (others[:, 0] < box[2] + pad)
-                                   & (others[:, 1] > box[1] - pad)
-                                   & (others[:, 1] < box[3] + pad))
+            hit = np.count_nonzero(
+                (others[:, 0] > box[0] - pad)
+                & (others[:, 0] < box[2] + pad)
+                & (others[:, 1] > box[1] - pad)
+                & (others[:, 1] < box[3] + pad)
+            )
             cost += hit * w * h * 0.3 + (w * h * 4.0 if outside else 0.0)
             cost += 1e-3 * math.hypot(dx + w / 2, dy + h / 2)  # prefer near
             if cost < best_cost:
@@ -477,12 +654,20 @@ def _place_labels(fig: Figure, ax, pts, labels) -> None:
 
 def _label(ax, text: str, xy, offset_pt, fontsize: float, leader: bool = False):
     arrow = {"arrowstyle": "-", "lw": 0.5, "color": "#444444", "shrinkA": 0, "shrinkB": 3}
-    return ax.annotate(text, xy=xy, xytext=offset_pt, textcoords="offset points", ha="left",
-                       va="bottom", fontsize=fontsize, fontweight="bold", zorder=6,
-                       annotation_clip=False,
-                       bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none",
-                             "alpha": 0.75},
-                       arrowprops=arrow if leader else None)
+    return ax.annotate(
+        text,
+        xy=xy,
+        xytext=offset_pt,
+        textcoords="offset points",
+        ha="left",
+        va="bottom",
+        fontsize=fontsize,
+        fontweight="bold",
+        zorder=6,
+        annotation_clip=False,
+        bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75},
+        arrowprops=arrow if leader else None,
+    )
 
 
 def _overlap(a, b) -> float:
@@ -500,11 +685,16 @@ def _floor_lines(ax, xs: AxisScale, ys: AxisScale | None) -> None:
         ax.axhline(ys.clip_at, **style)
 
 
-def _margins(width_in: float, height_in: float, left: float, right: float, bottom: float,
-             top: float) -> dict[str, float]:
+def _margins(
+    width_in: float, height_in: float, left: float, right: float, bottom: float, top: float
+) -> dict[str, float]:
     """Gridspec margins (figure fractions) from margins in inches."""
-    return {"left": left / width_in, "right": 1.0 - right / width_in,
-            "bottom": bottom / height_in, "top": 1.0 - top / height_in}
+    return {
+        "left": left / width_in,
+        "right": 1.0 - right / width_in,
+        "bottom": bottom / height_in,
+        "top": 1.0 - top / height_in,
+    }
 
 
 #: room for the legend right of a single panel, inches
@@ -563,20 +753,31 @@ def _corner_figure(designs, objectives, layers, thesis, chosen_id) -> Figure:
             ax.tick_params(labelleft=False)
     handles = _legend_handles(layers, thesis, bool(chosen_mask.any()))
     if k == 1:
-        fig.legend(handles=handles, loc="upper left", frameon=False,
-                   bbox_to_anchor=(box["right"] + 0.15 / width, box["top"]))
+        fig.legend(
+            handles=handles,
+            loc="upper left",
+            frameon=False,
+            bbox_to_anchor=(box["right"] + 0.15 / width, box["top"]),
+        )
     else:
-        fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.99, 0.99),
-                   frameon=False, fontsize=9)
+        fig.legend(
+            handles=handles,
+            loc="upper right",
+            bbox_to_anchor=(0.99, 0.99),
+            frameon=False,
+            fontsize=9,
+        )
     for ax, pts, labels in labelled:
         _place_labels(fig, ax, pts, labels)
     return fig
 
 
 def _strip_figure(designs, name, layers, thesis, chosen_id) -> Figure:
-    kinds = configuration_kind(designs.get("spring_id", pd.Series([""] * len(designs))),
-                               designs.get("brake_id", pd.Series([""] * len(designs))),
-                               designs.get("motor_id", pd.Series([""] * len(designs))))
+    kinds = configuration_kind(
+        designs.get("spring_id", pd.Series([""] * len(designs))),
+        designs.get("brake_id", pd.Series([""] * len(designs))),
+        designs.get("motor_id", pd.Series([""] * len(designs))),
+    )
     present = [k for k in _KIND_ORDER if np.any(kinds == k)]
     row = {k: float(r) for r, k in enumerate(present)}
     width, height = _WIDTH_IN, 0.45 * max(len(present), 2) + 1.6
@@ -601,9 +802,12 @@ def _strip_figure(designs, name, layers, thesis, chosen_id) -> Figure:
     ax.set_xlabel(scale.label)
     ax.set_ylabel("parts (S spring, B brake, M motor)")
     ax.grid(axis="y", visible=False)
-    fig.legend(handles=_legend_handles(layers, thesis, bool(chosen_mask.any())),
-               loc="upper left", frameon=False,
-               bbox_to_anchor=(box["right"] + 0.15 / width, box["top"]))
+    fig.legend(
+        handles=_legend_handles(layers, thesis, bool(chosen_mask.any())),
+        loc="upper left",
+        frameon=False,
+        bbox_to_anchor=(box["right"] + 0.15 / width, box["top"]),
+    )
     _place_labels(fig, ax, pts, labels)
     return fig
 
@@ -639,8 +843,11 @@ def select_problems(results: Sequence, most: int = 2) -> list[ProblemPick]:
 
 def _present(result) -> dict[str, bool]:
     d = result.design
-    return {"spring": d.spring is not None, "brake": d.brake is not None,
-            "motor": d.motor is not None}
+    return {
+        "spring": d.spring is not None,
+        "brake": d.brake is not None,
+        "motor": d.motor is not None,
+    }
 
 
 def torque_time_figure(results: Sequence, picks: Sequence[ProblemPick]) -> Figure:
@@ -668,18 +875,28 @@ def torque_time_figure(results: Sequence, picks: Sequence[ProblemPick]) -> Figur
                 ax.plot(t, r.brake_torque_nm, color=C_BRAKE, lw=0.9, label="τ_b (MR brake)")
             if has["motor"]:
                 ax.plot(t, r.motor_torque_nm, color=C_MOTOR, lw=0.9, label="τ_m (motor)")
-            ax.plot(t, r.sbw_torque_nm, color=C_SBW, lw=1.1, ls=(0, (4, 2)),
-                    label="τ_sbw = τ_s + τ_b + τ_m (rendered)")
+            ax.plot(
+                t,
+                r.sbw_torque_nm,
+                color=C_SBW,
+                lw=1.1,
+                ls=(0, (4, 2)),
+                label="τ_sbw = τ_s + τ_b + τ_m (rendered)",
+            )
             ax.axhline(0.0, color="#000000", lw=0.6, zorder=0)
             m = r.metrics
-            ax.set_title(f"{r.trace.name} ({pick.reason}): PI {m.pi_nm2:.3g} N·m², "
-                         f"energy {m.energy_j:.4g} J", loc="left")
+            ax.set_title(
+                f"{r.trace.name} ({pick.reason}): PI {m.pi_nm2:.3g} N·m², "
+                f"energy {m.energy_j:.4g} J",
+                loc="left",
+            )
             ax.set_ylabel("torque (N·m)")
             ax.set_xlim(t[0], t[-1])
         axes[-1].set_xlabel("time (s)")
         handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside upper center", ncols=min(len(labels), 5),
-                   frameon=False)
+        fig.legend(
+            handles, labels, loc="outside upper center", ncols=min(len(labels), 5), frameon=False
+        )
         return fig
 
 
@@ -720,35 +937,55 @@ def torque_rate_figure(results: Sequence, picks: Sequence[ProblemPick]) -> Figur
             curves = [("τ_req", tau, C_MOTOR)]
             if r.design.spring is not None:
                 k_deg = r.design.spring_rate_nm_per_rad * np.pi / 180.0
-                curves.append((f"τ_req − τ_s (spring {k_deg:.3g} N·m/deg)",
-                               tau - r.spring_torque_nm, C_SBW))
+                curves.append(
+                    (f"τ_req − τ_s (spring {k_deg:.3g} N·m/deg)", tau - r.spring_torque_nm, C_SBW)
+                )
             xmax = float(np.max(np.abs(w_deg))) * 1.08 or 1.0
             ymax = max(float(np.max(np.abs(c[1]))) for c in curves) * 1.12 or 1.0
             for sx, sy, _, _ in _QUADRANTS:
                 colour = "#2ca02c" if sx * sy > 0 else "#ff7f0e"
-                ax.add_patch(Rectangle((0, 0), sx * xmax, sy * ymax, facecolor=colour,
-                                       alpha=0.07, edgecolor="none", zorder=0))
+                ax.add_patch(
+                    Rectangle(
+                        (0, 0),
+                        sx * xmax,
+                        sy * ymax,
+                        facecolor=colour,
+                        alpha=0.07,
+                        edgecolor="none",
+                        zorder=0,
+                    )
+                )
             for label, y, colour in curves:
                 p = np.abs(y * w_rad)
-                ax.plot(w_deg, y, color=colour, lw=0.8, alpha=0.9,
-                        label=f"{label}: peak {np.max(np.abs(y)):.2f} N·m, "
-                              f"peak |P| {np.max(p):.2f} W")
+                ax.plot(
+                    w_deg,
+                    y,
+                    color=colour,
+                    lw=0.8,
+                    alpha=0.9,
+                    label=f"{label}: peak {np.max(np.abs(y)):.2f} N·m, peak |P| {np.max(p):.2f} W",
+                )
             ax.axhline(0.0, color="#000000", lw=1.0, zorder=1)
             ax.axvline(0.0, color="#000000", lw=1.0, zorder=1)
             ax.set_xlim(-xmax, xmax)
             ax.set_ylim(-ymax, ymax)
             for sx, sy, name, text in _QUADRANTS:
-                ax.text(0.5 + sx * 0.485, 0.5 + sy * 0.485, f"{name}  {text}",
-                        transform=ax.transAxes, ha="right" if sx > 0 else "left",
-                        va="top" if sy > 0 else "bottom", fontsize=7.5,
-                        color="#2b6e2b" if sx * sy > 0 else "#a35200", zorder=3,
-                        bbox={"boxstyle": "round,pad=0.25", "fc": "white", "ec": "none",
-                              "alpha": 0.8})
+                ax.text(
+                    0.5 + sx * 0.485,
+                    0.5 + sy * 0.485,
+                    f"{name}  {text}",
+                    transform=ax.transAxes,
+                    ha="right" if sx > 0 else "left",
+                    va="top" if sy > 0 else "bottom",
+                    fontsize=7.5,
+                    color="#2b6e2b" if sx * sy > 0 else "#a35200",
+                    zorder=3,
+                    bbox={"boxstyle": "round,pad=0.25", "fc": "white", "ec": "none", "alpha": 0.8},
+                )
             ax.set_title(f"{r.trace.name} ({pick.reason})", loc="left")
             ax.set_xlabel("steering-wheel rate ω (deg/s)")
             ax.set_ylabel("torque (N·m)")
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False,
-                      fontsize=7.5)
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False, fontsize=7.5)
         return fig
 
 
@@ -776,11 +1013,15 @@ def energy_bars_figure(rows: pd.DataFrame, group_titles: dict[str, str] | None =
     """
     titles = dict(group_titles or {})
     groups = rows["group"].astype(str).to_numpy()
-    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]]) if len(rows) else \
-        np.array([], dtype=int)
+    starts = (
+        np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+        if len(rows)
+        else np.array([], dtype=int)
+    )
     # each group's heading takes one row: design k sits at k + (number of headings so far)
-    yb = np.arange(len(rows), dtype=float) + np.searchsorted(starts, np.arange(len(rows)),
-                                                             side="right")
+    yb = np.arange(len(rows), dtype=float) + np.searchsorted(
+        starts, np.arange(len(rows)), side="right"
+    )
     heads_y = starts + np.arange(len(starts), dtype=float)
     n_rows = len(rows) + len(starts)
     with mpl.rc_context(_RC):
@@ -793,33 +1034,57 @@ def energy_bars_figure(rows: pd.DataFrame, group_titles: dict[str, str] | None =
         h = 0.4
         if pos.size:
             scale = axis_scale("energy_j", pos, decades=-1.0)
-            lo = scale.clip_at if scale.clip_at is not None else \
-                10.0 ** math.floor(math.log10(pos.min()))
+            lo = (
+                scale.clip_at
+                if scale.clip_at is not None
+                else 10.0 ** math.floor(math.log10(pos.min()))
+            )
             hi = float(pos.max()) * 14.0
             ax.set_xscale("log")
             ax.set_xlim(lo, hi)
-            for vals, off, colour, name in ((eb, -h / 2, C_BRAKE, "MR brake"),
-                                            (em, h / 2, C_MOTOR, "motor")):
+            for vals, off, colour, name in (
+                (eb, -h / 2, C_BRAKE, "MR brake"),
+                (em, h / 2, C_MOTOR, "motor"),
+            ):
                 show = np.isfinite(vals) & (vals > 0)
                 drawn = np.maximum(vals[show], lo)
-                ax.barh(yb[show] + off, drawn - lo, left=lo, height=h, color=colour,
-                        label=name, zorder=2)
+                ax.barh(
+                    yb[show] + off,
+                    drawn - lo,
+                    left=lo,
+                    height=h,
+                    color=colour,
+                    label=name,
+                    zorder=2,
+                )
                 for yv, v, d in zip(yb[show] + off, vals[show], drawn, strict=True):
                     ax.text(d * 1.12, yv, _energy_text(v), va="center", fontsize=7, zorder=3)
             none = ~((np.isfinite(eb) & (eb > 0)) | (np.isfinite(em) & (em > 0)))
             for yv in yb[none]:
-                ax.text(lo * 1.15, yv, "no electrical energy (0 J)", va="center", fontsize=7.5,
-                        color="#555555")
+                ax.text(
+                    lo * 1.15,
+                    yv,
+                    "no electrical energy (0 J)",
+                    va="center",
+                    fontsize=7.5,
+                    color="#555555",
+                )
             ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, frameon=False)
             ax.set_xlabel("electrical energy, mean over the study's problems (J, log)")
         else:
-            ax.text(0.5, 0.5, "no design here uses electrical energy", transform=ax.transAxes,
-                    ha="center", va="center")
+            ax.text(
+                0.5,
+                0.5,
+                "no design here uses electrical energy",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+            )
             ax.set_xlabel("electrical energy (J)")
         labels = rows["label"].astype(str).tolist()
         heads = [titles.get(groups[k], groups[k]) for k in starts]
         ax.set_yticks(np.concatenate([yb, heads_y]), labels + heads)
-        for tick in ax.get_yticklabels()[len(labels):]:
+        for tick in ax.get_yticklabels()[len(labels) :]:
             tick.set_fontweight("bold")
             tick.set_fontsize(8.5)
         for y in heads_y[1:]:

@@ -45,8 +45,15 @@ REPORT_FILENAMES: dict[str, str] = {
 }
 
 #: metrics of the chosen design's per-problem table (those of absent parts are left out)
-_CHOSEN_METRICS = ("pi_nm2", "energy_j", "brake_energy_j", "motor_energy_j",
-                   "peak_brake_torque_nm", "peak_motor_torque_nm", "peak_motor_current_a")
+_CHOSEN_METRICS = (
+    "pi_nm2",
+    "energy_j",
+    "brake_energy_j",
+    "motor_energy_j",
+    "peak_brake_torque_nm",
+    "peak_motor_torque_nm",
+    "peak_motor_current_a",
+)
 
 
 #: headings of the groups of the energy bars
@@ -74,8 +81,11 @@ class ReportFiles:
     @property
     def pngs(self) -> tuple[Path, ...]:
         """The PNG files written."""
-        return tuple(getattr(self, f.name) for f in fields(self)
-                     if f.name != "html" and getattr(self, f.name) is not None)
+        return tuple(
+            getattr(self, f.name)
+            for f in fields(self)
+            if f.name != "html" and getattr(self, f.name) is not None
+        )
 
     @property
     def paths(self) -> tuple[Path, ...]:
@@ -123,12 +133,14 @@ def _design_row(by_id: pd.DataFrame, design_id: str) -> pd.Series:
     return rec
 
 
-def _thesis(summary: Mapping[str, Any], df: pd.DataFrame,
-            objectives: Sequence[str]) -> tuple[list[ThesisRow], list[ThesisPoint]]:
+def _thesis(
+    summary: Mapping[str, Any], df: pd.DataFrame, objectives: Sequence[str]
+) -> tuple[list[ThesisRow], list[ThesisPoint]]:
     """Rows of the thesis table and the points to mark, from ``summary["thesis_designs"]``."""
     by_id = df.drop_duplicates("design_id").set_index("design_id")
-    wanted = list(dict.fromkeys(list(objectives) + ["energy_j", "brake_energy_j",
-                                                    "motor_energy_j"]))
+    wanted = list(
+        dict.fromkeys(list(objectives) + ["energy_j", "brake_energy_j", "motor_energy_j"])
+    )
     wanted = [w for w in wanted if w in by_id.columns]
     rows, points = [], []
     for t in summary.get("thesis_designs") or ():
@@ -140,11 +152,17 @@ def _thesis(summary: Mapping[str, Any], df: pd.DataFrame,
             values = {w: float(rec[w]) for w in wanted}
         on_front = bool(t.get("on_front")) and in_space
         feasible = bool(t.get("feasible")) and in_space
-        row = ThesisRow(short=str(t.get("short", "")), label=str(t.get("label", "")),
-                        design_id=did, in_space=in_space, feasible=feasible, on_front=on_front,
-                        dominated_by=tuple(str(x) for x in t.get("dominated_by") or ()),
-                        epsilon=_float(t.get("epsilon_to_front")) if in_space else None,
-                        values=values)
+        row = ThesisRow(
+            short=str(t.get("short", "")),
+            label=str(t.get("label", "")),
+            design_id=did,
+            in_space=in_space,
+            feasible=feasible,
+            on_front=on_front,
+            dominated_by=tuple(str(x) for x in t.get("dominated_by") or ()),
+            epsilon=_float(t.get("epsilon_to_front")) if in_space else None,
+            values=values,
+        )
         rows.append(row)
         if in_space:
             status = "front" if on_front else ("dominated" if feasible else "infeasible")
@@ -152,8 +170,9 @@ def _thesis(summary: Mapping[str, Any], df: pd.DataFrame,
     return rows, points
 
 
-def _front_table(df: pd.DataFrame, objectives: Sequence[str],
-                 max_rows: int) -> tuple[pd.DataFrame, int, tuple[str, ...]]:
+def _front_table(
+    df: pd.DataFrame, objectives: Sequence[str], max_rows: int
+) -> tuple[pd.DataFrame, int, tuple[str, ...]]:
     front = df[df["pareto"]]
     front = front.sort_values(list(objectives), kind="mergesort")
     extra = [c for c in ("energy_j", "brake_energy_j", "motor_energy_j") if c in df.columns]
@@ -172,17 +191,29 @@ def _energy_rows(df: pd.DataFrame, thesis: Sequence[ThesisRow], most_front: int)
     for t in thesis:
         if t.in_space:
             rec = _design_row(by_id, t.design_id)
-            recs.append({"label": f"{t.short}: {t.design_id}", "group": "thesis",
-                         "brake_energy_j": float(rec["brake_energy_j"]),
-                         "motor_energy_j": float(rec["motor_energy_j"])})
+            recs.append(
+                {
+                    "label": f"{t.short}: {t.design_id}",
+                    "group": "thesis",
+                    "brake_energy_j": float(rec["brake_energy_j"]),
+                    "motor_energy_j": float(rec["motor_energy_j"]),
+                }
+            )
             seen.add(t.design_id)
     front = df[df["pareto"] & ~df["design_id"].isin(seen)]
     key = "energy_j" if "energy_j" in front.columns else "motor_energy_j"
     front = front.sort_values([key, "design_id"], kind="mergesort").head(most_front)
-    for did, eb, em in zip(front["design_id"], front["brake_energy_j"], front["motor_energy_j"],
-                           strict=True):
-        recs.append({"label": did, "group": "front", "brake_energy_j": float(eb),
-                     "motor_energy_j": float(em)})
+    for did, eb, em in zip(
+        front["design_id"], front["brake_energy_j"], front["motor_energy_j"], strict=True
+    ):
+        recs.append(
+            {
+                "label": did,
+                "group": "front",
+                "brake_energy_j": float(eb),
+                "motor_energy_j": float(em),
+            }
+        )
     return pd.DataFrame(recs, columns=["label", "group", "brake_energy_j", "motor_energy_j"])
 
 
@@ -191,8 +222,7 @@ def _chosen_problems(chosen: Sequence) -> pd.DataFrame:
         return pd.DataFrame()
     d = chosen[0].design
     absent = {"brake": d.brake is None, "motor": d.motor is None}
-    cols = [m for m in _CHOSEN_METRICS
-            if not any(absent[p] and f"{p}_" in m for p in absent)]
+    cols = [m for m in _CHOSEN_METRICS if not any(absent[p] and f"{p}_" in m for p in absent)]
     recs = []
     for r in chosen:
         m = r.metrics.to_dict()
@@ -205,27 +235,38 @@ def _chosen_problems(chosen: Sequence) -> pd.DataFrame:
 
 
 # -------------------------------------------------------------------------------- captions
-def _pairs_caption(objectives: Sequence[str], df: pd.DataFrame, n_thesis: int,
-                   chosen: bool) -> str:
+def _pairs_caption(
+    objectives: Sequence[str], df: pd.DataFrame, n_thesis: int, chosen: bool
+) -> str:
     n_front = int(df["pareto"].sum())
     if len(objectives) == 1:
-        what = (f"Every design's {esc(metric_label(objectives[0]))}, one row per part "
-                "configuration (S spring, B brake, M motor; points spread vertically within a "
-                "row only to keep them apart). The front (blue) is the least value.")
+        what = (
+            f"Every design's {esc(metric_label(objectives[0]))}, one row per part "
+            "configuration (S spring, B brake, M motor; points spread vertically within a "
+            "row only to keep them apart). The front (blue) is the least value."
+        )
     else:
         n_pairs = len(objectives) * (len(objectives) - 1) // 2
-        what = (f"Each panel is one of the {n_pairs} pairs of objectives (column: x, row: y). "
-                f"Blue: the {n_front} designs of the exact front over all "
-                f"{len(objectives)} objectives; grey: feasible designs off the front; faint "
-                "red crosses: infeasible designs. A front design can look dominated in one "
-                "panel because it wins in an objective the panel does not show.")
-    marks = (" Diamonds: the thesis's designs with their short names (gold: on the front; "
-             "hollow black: dominated; hollow red: infeasible)." if n_thesis else "")
+        what = (
+            f"Each panel is one of the {n_pairs} pairs of objectives (column: x, row: y). "
+            f"Blue: the {n_front} designs of the exact front over all "
+            f"{len(objectives)} objectives; grey: feasible designs off the front; faint "
+            "red crosses: infeasible designs. A front design can look dominated in one "
+            "panel because it wins in an objective the panel does not show."
+        )
+    marks = (
+        " Diamonds: the thesis's designs with their short names (gold: on the front; "
+        "hollow black: dominated; hollow red: infeasible)."
+        if n_thesis
+        else ""
+    )
     ring = " The ringed point is the chosen design." if chosen else ""
-    return (f"{what}{marks}{ring} Energy and PI axes are logarithmic where the values "
-            "span more than two decades. A log axis has no zero: where one would have to show "
-            "values too small for it (a spring alone uses 0 J; an exact design's PI is "
-            "~1e-33 N·m²), its label names the floor they are drawn at (dotted line).")
+    return (
+        f"{what}{marks}{ring} Energy and PI axes are logarithmic where the values "
+        "span more than two decades. A log axis has no zero: where one would have to show "
+        "values too small for it (a spring alone uses 0 J; an exact design's PI is "
+        "~1e-33 N·m²), its label names the floor they are drawn at (dotted line)."
+    )
 
 
 def _energy_caption(rows: pd.DataFrame) -> str:
@@ -235,38 +276,58 @@ def _energy_caption(rows: pd.DataFrame) -> str:
     if n_thesis:
         parts.append(f"the {n_thesis} thesis designs in this study")
     if n_front:
-        parts.append(f"the {n_front} front designs of least total energy"
-                     + (" (thesis designs on the front are listed with the thesis designs)"
-                        if n_thesis else ""))
-    return ("Electrical energy of the MR brake (orange) and the motor (blue), mean over the "
-            f"study's problems, log scale, as in the thesis's Figures 47–49, for "
-            f"{' and '.join(parts)}. A part that is absent or never on has no bar.")
+        parts.append(
+            f"the {n_front} front designs of least total energy"
+            + (
+                " (thesis designs on the front are listed with the thesis designs)"
+                if n_thesis
+                else ""
+            )
+        )
+    return (
+        "Electrical energy of the MR brake (orange) and the motor (blue), mean over the "
+        f"study's problems, log scale, as in the thesis's Figures 47–49, for "
+        f"{' and '.join(parts)}. A part that is absent or never on has no bar."
+    )
 
 
 def _torque_time_caption(chosen_id: str, picks, chosen: Sequence) -> str:
-    names = ", ".join(f"<code>{esc(chosen[p.index].trace.name)}</code> ({esc(p.reason)})"
-                      for p in picks)
-    return (f"The chosen design <code>{design_id_html(chosen_id)}</code> on {names}: the "
-            "required torque τ_req (black), what each part makes (spring green, MR brake "
-            "orange, motor blue) and the rendered torque τ_sbw = τ_s + τ_b + τ_m (red, "
-            "dashed). Where the red line leaves the black one, the design does not render the "
-            "demand; the gap squared and averaged is the PI.")
+    names = ", ".join(
+        f"<code>{esc(chosen[p.index].trace.name)}</code> ({esc(p.reason)})" for p in picks
+    )
+    return (
+        f"The chosen design <code>{design_id_html(chosen_id)}</code> on {names}: the "
+        "required torque τ_req (black), what each part makes (spring green, MR brake "
+        "orange, motor blue) and the rendered torque τ_sbw = τ_s + τ_b + τ_m (red, "
+        "dashed). Where the red line leaves the black one, the design does not render the "
+        "demand; the gap squared and averaged is the PI."
+    )
 
 
 def _torque_rate_caption(chosen_id: str) -> str:
-    return ("Required torque against steering-wheel rate ω, as in the thesis's Figure 32 "
-            f"(design <code>{design_id_html(chosen_id)}</code>). In quadrants 1 and 3 "
-            "(green) the mechanical power P = τ·ω is positive: the driver does work, so a "
-            "dissipative MR brake can make the torque. In quadrants 2 and 4 (orange) P is "
-            "negative and only a spring or a motor can. The red curve is what is left after "
-            "the spring (τ_req − τ_s): a good spring moves the demand out of quadrants 2 and 4. "
-            "The legend gives each curve's peak torque and peak mechanical power.")
+    return (
+        "Required torque against steering-wheel rate ω, as in the thesis's Figure 32 "
+        f"(design <code>{design_id_html(chosen_id)}</code>). In quadrants 1 and 3 "
+        "(green) the mechanical power P = τ·ω is positive: the driver does work, so a "
+        "dissipative MR brake can make the torque. In quadrants 2 and 4 (orange) P is "
+        "negative and only a spring or a motor can. The red curve is what is left after "
+        "the spring (τ_req − τ_s): a good spring moves the demand out of quadrants 2 and 4. "
+        "The legend gives each curve's peak torque and peak mechanical power."
+    )
 
 
 # ------------------------------------------------------------------------------ the entry
-def build_report(out_dir: str | Path, designs: pd.DataFrame, summary: Mapping[str, Any],
-                 chosen: Sequence, objectives: Sequence[str], *, dpi: int = 150,
-                 max_front_rows: int = 200, max_energy_front: int = 12) -> ReportFiles:
+def build_report(
+    out_dir: str | Path,
+    designs: pd.DataFrame,
+    summary: Mapping[str, Any],
+    chosen: Sequence,
+    objectives: Sequence[str],
+    *,
+    dpi: int = 150,
+    max_front_rows: int = 200,
+    max_energy_front: int = 12,
+) -> ReportFiles:
     """Write the study report: ``report.html`` and its PNGs in ``out_dir``.
 
     Parameters
@@ -319,26 +380,55 @@ def build_report(out_dir: str | Path, designs: pd.DataFrame, summary: Mapping[st
     figures: list[EmbeddedFigure] = []
 
     def add(key: str, anchor: str, title: str, caption: str, fig) -> None:
-        figures.append(EmbeddedFigure(anchor=anchor, title=title, caption_html=caption,
-                                      png=png_bytes(fig, dpi), filename=REPORT_FILENAMES[key],
-                                      width_in=figure_width_in(fig)))
+        figures.append(
+            EmbeddedFigure(
+                anchor=anchor,
+                title=title,
+                caption_html=caption,
+                png=png_bytes(fig, dpi),
+                filename=REPORT_FILENAMES[key],
+                width_in=figure_width_in(fig),
+            )
+        )
 
-    add("pareto_pairs", "pareto-pairs",
+    add(
+        "pareto_pairs",
+        "pareto-pairs",
         "Pareto pairs" if len(objectives) > 1 else "Designs by objective",
-        _pairs_caption(objectives, df, len(thesis_points),
-                       bool(chosen_id) and bool(np.any(df["design_id"] == chosen_id))),
-        pareto_pairs_figure(df, objectives, thesis_points, chosen_id))
+        _pairs_caption(
+            objectives,
+            df,
+            len(thesis_points),
+            bool(chosen_id) and bool(np.any(df["design_id"] == chosen_id)),
+        ),
+        pareto_pairs_figure(df, objectives, thesis_points, chosen_id),
+    )
     energy = _energy_rows(df, thesis_rows, max_energy_front)
     if len(energy):
-        add("energy_bars", "energy-bars", "Electrical energy per component",
-            _energy_caption(energy), energy_bars_figure(energy, _ENERGY_GROUPS))
+        add(
+            "energy_bars",
+            "energy-bars",
+            "Electrical energy per component",
+            _energy_caption(energy),
+            energy_bars_figure(energy, _ENERGY_GROUPS),
+        )
     if chosen:
         picks = select_problems(chosen)
         cid = chosen_id or chosen[0].design.design_id
-        add("torque_time", "torque-time", "Torque against time",
-            _torque_time_caption(cid, picks, chosen), torque_time_figure(chosen, picks))
-        add("torque_rate", "torque-rate", "Torque against steering rate",
-            _torque_rate_caption(cid), torque_rate_figure(chosen, picks))
+        add(
+            "torque_time",
+            "torque-time",
+            "Torque against time",
+            _torque_time_caption(cid, picks, chosen),
+            torque_time_figure(chosen, picks),
+        )
+        add(
+            "torque_rate",
+            "torque-rate",
+            "Torque against steering rate",
+            _torque_rate_caption(cid),
+            torque_rate_figure(chosen, picks),
+        )
 
     written: dict[str, Path] = {}
     keys = {name: key for key, name in REPORT_FILENAMES.items()}
@@ -361,9 +451,15 @@ def build_report(out_dir: str | Path, designs: pd.DataFrame, summary: Mapping[st
         counts=dict(summary.get("counts") or {}),
         timings_s=dict(summary.get("timings_s") or {}),
         solver_statuses=dict(summary.get("solver_statuses") or {}),
-        thesis=tuple(thesis_rows), front=front, front_total=front_total,
-        front_columns=front_cols, chosen_id=chosen_id,
-        chosen_problems=_chosen_problems(chosen), figures=tuple(figures),
-        version=__version__, thesis_power_flow=str(summary.get("thesis_power_flow") or ""))
+        thesis=tuple(thesis_rows),
+        front=front,
+        front_total=front_total,
+        front_columns=front_cols,
+        chosen_id=chosen_id,
+        chosen_problems=_chosen_problems(chosen),
+        figures=tuple(figures),
+        version=__version__,
+        thesis_power_flow=str(summary.get("thesis_power_flow") or ""),
+    )
     html_path = atomic_write_text(out / REPORT_FILENAMES["html"], render_report(content))
     return ReportFiles(html=html_path, **written)

@@ -26,11 +26,25 @@ from ..errors import InputFileError
 from ..metrics import Metrics, aggregate_metrics
 from ..trace import Trace, load_trace
 
-__all__ = ["ThesisConfiguration", "THESIS_CONFIGURATIONS", "TABLE_ROWS", "ThesisTables",
-           "thesis_tables", "group_by_speed", "comparison_markdown",
-           "energy_optimal_spring_markdown", "THESIS_TOTAL_ENERGY_J", "THESIS_BRAKE_ON_PCT",
-           "THESIS_PI_NM2", "FIDELITY_TOLERANCE", "TIE", "FidelityRow", "Ordering", "Fidelity",
-           "fidelity"]
+__all__ = [
+    "ThesisConfiguration",
+    "THESIS_CONFIGURATIONS",
+    "TABLE_ROWS",
+    "ThesisTables",
+    "thesis_tables",
+    "group_by_speed",
+    "comparison_markdown",
+    "energy_optimal_spring_markdown",
+    "THESIS_TOTAL_ENERGY_J",
+    "THESIS_BRAKE_ON_PCT",
+    "THESIS_PI_NM2",
+    "FIDELITY_TOLERANCE",
+    "TIE",
+    "FidelityRow",
+    "Ordering",
+    "Fidelity",
+    "fidelity",
+]
 
 
 @dataclass(frozen=True)
@@ -49,14 +63,22 @@ THESIS_CONFIGURATIONS: tuple[ThesisConfiguration, ...] = (
     ThesisConfiguration("Fully Passive (Spring)", "S", "spring-0.102", None, None),
     ThesisConfiguration("Fully Semi-Active (MR Brake)", "B", None, "LORD-RD-2069-01", None),
     ThesisConfiguration("Fully Active (Motor)", "M", None, None, "BN34-45EN-01LH"),
-    ThesisConfiguration("Passive/Semi-Active (Spring + MR Brake)", "S+B", "spring-0.102",
-                        "LORD-RD-2069-01", None),
-    ThesisConfiguration("Passive/Active (Spring + Motor)", "S+M", "spring-0.102", None,
-                        "BN34-35EN-01LH"),
-    ThesisConfiguration("Semi-Active/Active (MR Brake + Motor)", "B+M", None, "LORD-RD-2069-01",
-                        "BN34-35EN-01LH"),
-    ThesisConfiguration("Passive/Semi/Active (Spring + MR Brake + Motor)", "S+B+M",
-                        "spring-0.102", "LORD-RD-2069-01", "BN34-25EN-01LH"),
+    ThesisConfiguration(
+        "Passive/Semi-Active (Spring + MR Brake)", "S+B", "spring-0.102", "LORD-RD-2069-01", None
+    ),
+    ThesisConfiguration(
+        "Passive/Active (Spring + Motor)", "S+M", "spring-0.102", None, "BN34-35EN-01LH"
+    ),
+    ThesisConfiguration(
+        "Semi-Active/Active (MR Brake + Motor)", "B+M", None, "LORD-RD-2069-01", "BN34-35EN-01LH"
+    ),
+    ThesisConfiguration(
+        "Passive/Semi/Active (Spring + MR Brake + Motor)",
+        "S+B+M",
+        "spring-0.102",
+        "LORD-RD-2069-01",
+        "BN34-25EN-01LH",
+    ),
 )
 
 #: (row label as in the thesis, metric name, part the row belongs to)
@@ -93,8 +115,11 @@ def group_by_speed(paths: Iterable[str | Path]) -> dict[float, list[Path]]:
     for p in sorted(Path(x) for x in paths):
         m = _SPEED.search(p.name)
         if not m:
-            raise InputFileError("file name has no '<speed>kph' tag to group runs by", str(p),
-                                 "name runs like iso3888-1_48kph_run1.csv")
+            raise InputFileError(
+                "file name has no '<speed>kph' tag to group runs by",
+                str(p),
+                "name runs like iso3888-1_48kph_run1.csv",
+            )
         groups.setdefault(float(m.group(1)), []).append(p)
     return dict(sorted(groups.items()))
 
@@ -153,13 +178,16 @@ class ThesisTables:
                     out.append(f"- **{short} infeasible**: {s}")
             missed = [k for k, v in t.budget_met.items() if v is False]
             for short in missed:
-                out.append(f"- **{short}**: the PI budget is out of reach on at least one run; "
-                           "the least-error allocation is shown")
+                out.append(
+                    f"- **{short}**: the PI budget is out of reach on at least one run; "
+                    "the least-error allocation is shown"
+                )
             if broken or missed:
                 out.append("")
         legend = ", ".join(f"{c.short} = {c.label}" for c in THESIS_CONFIGURATIONS)
-        out.append(f"Columns: {legend}. Motors: M → BN34-45, S+M and B+M → BN34-35, "
-                   "S+B+M → BN34-25.")
+        out.append(
+            f"Columns: {legend}. Motors: M → BN34-45, S+M and B+M → BN34-35, S+B+M → BN34-25."
+        )
         return "\n".join(out) + "\n"
 
 
@@ -180,10 +208,14 @@ def _heuristic_budget(h) -> float:
     return 0.0 if h.metrics.pi_nm2 <= 1e-20 * scale else h.metrics.pi_nm2
 
 
-def thesis_tables(paths: Sequence[str | Path] | None = None, catalog: Catalog | None = None,
-                  traces: dict[float, list[Trace]] | None = None,
-                  brake_id: str | None = None, strategy: str = "heuristic",
-                  pi_max_nm2: float | None = None) -> ThesisTables:
+def thesis_tables(
+    paths: Sequence[str | Path] | None = None,
+    catalog: Catalog | None = None,
+    traces: dict[float, list[Trace]] | None = None,
+    brake_id: str | None = None,
+    strategy: str = "heuristic",
+    pi_max_nm2: float | None = None,
+) -> ThesisTables:
     """Recompute Tables 8–10 on the given runs, with the heuristic or the optimal allocation.
 
     Parameters
@@ -208,8 +240,9 @@ def thesis_tables(paths: Sequence[str | Path] | None = None, catalog: Catalog | 
         raise ValueError("thesis_tables needs the catalogue with the thesis parts")
     if traces is None:
         if not paths:
-            raise InputFileError("no trace files given", "thesis-tables",
-                                 "pass the problems/thesis/*.csv files")
+            raise InputFileError(
+                "no trace files given", "thesis-tables", "pass the problems/thesis/*.csv files"
+            )
         traces = {u: [load_trace(p) for p in ps] for u, ps in group_by_speed(paths).items()}
     tables = []
     for speed, runs in traces.items():
@@ -220,46 +253,70 @@ def thesis_tables(paths: Sequence[str | Path] | None = None, catalog: Catalog | 
         budget_met: dict[str, bool | None] = {}
         for cfg in THESIS_CONFIGURATIONS:
             b_id = (brake_id or cfg.brake_id) if cfg.brake_id else None
-            design = Design(spring=catalog.spring(cfg.spring_id) if cfg.spring_id else None,
-                            brake=catalog.brake(b_id) if b_id else None,
-                            motor=catalog.motor(cfg.motor_id) if cfg.motor_id else None)
+            design = Design(
+                spring=catalog.spring(cfg.spring_id) if cfg.spring_id else None,
+                brake=catalog.brake(b_id) if b_id else None,
+                motor=catalog.motor(cfg.motor_id) if cfg.motor_id else None,
+            )
             results = [allocate_heuristic(design, tr) for tr in runs]
             met: bool | None = None
             if strategy == "optimal":
-                budgets = [_heuristic_budget(h) if pi_max_nm2 is None else pi_max_nm2
-                           for h in results]
-                results = [allocate_optimal(design, tr, b) for tr, b in
-                           zip(runs, budgets, strict=True)]
+                budgets = [
+                    _heuristic_budget(h) if pi_max_nm2 is None else pi_max_nm2 for h in results
+                ]
+                results = [
+                    allocate_optimal(design, tr, b) for tr, b in zip(runs, budgets, strict=True)
+                ]
                 met = all(r.pi_budget_met for r in results)
             budget_met[cfg.short] = met
             designs[cfg.short] = design
             per_run[cfg.short] = tuple(r.metrics for r in results)
             metrics[cfg.short] = aggregate_metrics(per_run[cfg.short])
-            violations[cfg.short] = tuple(f"{r.trace.name}: {v}" for r in results
-                                          for v in r.violations)
-        tables.append(SpeedTable(speed_kph=speed, runs=tuple(t.name for t in runs),
-                                 metrics=metrics, designs=designs, violations=violations,
-                                 run_metrics=per_run, budget_met=budget_met))
+            violations[cfg.short] = tuple(
+                f"{r.trace.name}: {v}" for r in results for v in r.violations
+            )
+        tables.append(
+            SpeedTable(
+                speed_kph=speed,
+                runs=tuple(t.name for t in runs),
+                metrics=metrics,
+                designs=designs,
+                violations=violations,
+                run_metrics=per_run,
+                budget_met=budget_met,
+            )
+        )
     return ThesisTables(tables=tuple(tables), strategy=strategy, pi_max_nm2=pi_max_nm2)
 
 
 def comparison_markdown(base: ThesisTables, other: ThesisTables, label: str) -> str:
     """Markdown: per speed and design, energy, peak motor current and PI of two table sets."""
-    out = [f"| speed | design | heuristic E (J) | {label} E (J) | change | peak motor current (A) "
-           f"| PI heuristic → {label} (N·m²) | budget met |", "|---|---|---|---|---|---|---|---|"]
+    out = [
+        f"| speed | design | heuristic E (J) | {label} E (J) | change | peak motor current (A) "
+        f"| PI heuristic → {label} (N·m²) | budget met |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for tb, to in zip(base.tables, other.tables, strict=True):
         for cfg in THESIS_CONFIGURATIONS:
             mb, mo = tb.metrics[cfg.short], to.metrics[cfg.short]
-            change = (f"{100 * (mo.energy_j - mb.energy_j) / mb.energy_j:+.1f} %"
-                      if mb.energy_j > 0 else "-")
-            cur = (f"{mb.peak_motor_current_a:.1f} → {mo.peak_motor_current_a:.1f}"
-                   if tb.designs[cfg.short].motor is not None else "-")
+            change = (
+                f"{100 * (mo.energy_j - mb.energy_j) / mb.energy_j:+.1f} %"
+                if mb.energy_j > 0
+                else "-"
+            )
+            cur = (
+                f"{mb.peak_motor_current_a:.1f} → {mo.peak_motor_current_a:.1f}"
+                if tb.designs[cfg.short].motor is not None
+                else "-"
+            )
             met = {True: "yes", False: "no: least error", None: "-"}[to.budget_met[cfg.short]]
             if tb.violations[cfg.short]:
                 met += " (heuristic infeasible)"
-            out.append(f"| {tb.speed_kph:g} km/h | {cfg.short} | {mb.energy_j:.2f} | "
-                       f"{mo.energy_j:.2f} | {change} | {cur} | {mb.pi_nm2:.2e} → "
-                       f"{mo.pi_nm2:.2e} | {met} |")
+            out.append(
+                f"| {tb.speed_kph:g} km/h | {cfg.short} | {mb.energy_j:.2f} | "
+                f"{mo.energy_j:.2f} | {change} | {cur} | {mb.pi_nm2:.2e} → "
+                f"{mo.pi_nm2:.2e} | {met} |"
+            )
     return "\n".join(out) + "\n"
 
 
@@ -267,8 +324,9 @@ def comparison_markdown(base: ThesisTables, other: ThesisTables, label: str) -> 
 _SPRING_MOTOR = ("S+M", "S+B+M")
 
 
-def energy_optimal_spring_markdown(paths: Sequence[str | Path], catalog: Catalog,
-                                   pi_max_nm2: float, brake_id: str | None = None) -> str:
+def energy_optimal_spring_markdown(
+    paths: Sequence[str | Path], catalog: Catalog, pi_max_nm2: float, brake_id: str | None = None
+) -> str:
     """Markdown: the thesis spring against the energy-optimal rate per speed (S+M, S+B+M).
 
     For each speed the rate minimising the mean optimal-allocation energy over
@@ -279,10 +337,12 @@ def energy_optimal_spring_markdown(paths: Sequence[str | Path], catalog: Catalog
     from ..spring_energy import energy_optimal_spring
 
     k_thesis = catalog.spring("spring-0.102").rate_nm_per_rad
-    out = ["| speed | design | thesis rate (N·m/deg) | E (J) | peak motor current (A) | "
-           "energy-optimal rate (N·m/deg) | E (J) | change | peak motor current (A) | "
-           "budget met (thesis → optimal rate) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+    out = [
+        "| speed | design | thesis rate (N·m/deg) | E (J) | peak motor current (A) | "
+        "energy-optimal rate (N·m/deg) | E (J) | change | peak motor current (A) | "
+        "budget met (thesis → optimal rate) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     configs = {c.short: c for c in THESIS_CONFIGURATIONS}
     for speed, files in group_by_speed(paths).items():
         runs = [load_trace(p) for p in files]
@@ -296,20 +356,26 @@ def energy_optimal_spring_markdown(paths: Sequence[str | Path], catalog: Catalog
             best = energy_optimal_spring(runs, brake=brake, motor=motor, pi_max_nm2=pi_max_nm2)
 
             def at(k, brake=brake, motor=motor, runs=runs):
-                d = Design(spring=Spring(id=f"rate-{k:.6g}", rate_nm_per_rad=k, mass_kg=0.0,
-                                         cost_usd=0.0), brake=brake, motor=motor)
+                d = Design(
+                    spring=Spring(
+                        id=f"rate-{k:.6g}", rate_nm_per_rad=k, mass_kg=0.0, cost_usd=0.0
+                    ),
+                    brake=brake,
+                    motor=motor,
+                )
                 rs = [allocate_optimal(d, tr, pi_max_nm2) for tr in runs]
-                return aggregate_metrics([r.metrics for r in rs]), all(r.pi_budget_met
-                                                                       for r in rs)
+                return aggregate_metrics([r.metrics for r in rs]), all(r.pi_budget_met for r in rs)
 
             m0, met0 = at(k_thesis)
             m1, met1 = at(best.rate_nm_per_rad)
             change = 100 * (m1.energy_j - m0.energy_j) / m0.energy_j if m0.energy_j else 0.0
             yn = {True: "yes", False: "no"}
-            out.append(f"| {speed:g} km/h | {short} | {k_thesis * np.pi / 180:.4f} | "
-                       f"{m0.energy_j:.2f} | {m0.peak_motor_current_a:.1f} | "
-                       f"{best.rate_nm_per_deg:.4f} | {m1.energy_j:.2f} | {change:+.1f} % | "
-                       f"{m1.peak_motor_current_a:.1f} | {yn[met0]} → {yn[met1]} |")
+            out.append(
+                f"| {speed:g} km/h | {short} | {k_thesis * np.pi / 180:.4f} | "
+                f"{m0.energy_j:.2f} | {m0.peak_motor_current_a:.1f} | "
+                f"{best.rate_nm_per_deg:.4f} | {m1.energy_j:.2f} | {change:+.1f} % | "
+                f"{m1.peak_motor_current_a:.1f} | {yn[met0]} → {yn[met1]} |"
+            )
     return "\n".join(out) + "\n"
 
 
@@ -416,16 +482,26 @@ class Fidelity:
 
     def conclusions(self) -> list[tuple[str, bool]]:
         """The thesis's energy conclusions, each with whether every speed reproduces it."""
+
         def every(prefix: str) -> bool:
             sel = [o.holds for o in self.orderings if o.statement.startswith(prefix)]
             return bool(sel) and all(sel)
-        return [("adding a spring saves motor energy (E(S+M) < E(M))", every("E(S+M) <")),
-                ("the brake saves at least as much as the spring (E(B+M) ≤ E(S+M))",
-                 every("E(B+M) ≤")),
-                ("the three-part design uses the least energy (E(S+B+M) ≤ E(B+M))",
-                 every("E(S+B+M) ≤")),
-                ("the brake alone renders better than the spring at 97 km/h (PI(B) < PI(S))",
-                 every("PI(B) <"))]
+
+        return [
+            ("adding a spring saves motor energy (E(S+M) < E(M))", every("E(S+M) <")),
+            (
+                "the brake saves at least as much as the spring (E(B+M) ≤ E(S+M))",
+                every("E(B+M) ≤"),
+            ),
+            (
+                "the three-part design uses the least energy (E(S+B+M) ≤ E(B+M))",
+                every("E(S+B+M) ≤"),
+            ),
+            (
+                "the brake alone renders better than the spring at 97 km/h (PI(B) < PI(S))",
+                every("PI(B) <"),
+            ),
+        ]
 
     def verdict(self) -> str:
         """One line: which thesis conclusions are reproduced and how many quantities match."""
@@ -441,28 +517,48 @@ class Fidelity:
 
     def to_markdown(self) -> str:
         """Markdown: the quantity table, the orderings and the verdict."""
-        out = ["| speed | quantity | thesis | sbwopt | deviation | tolerance | within |",
-               "|---|---|---|---|---|---|---|"]
+        out = [
+            "| speed | quantity | thesis | sbwopt | deviation | tolerance | within |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for r in self.rows:
             fmt = ".1f" if r.kind == "on-time" else ".3g"
-            out.append(f"| {r.speed_kph:g} km/h | {r.quantity} | {r.thesis:{fmt}} | "
-                       f"{r.sbwopt:{fmt}} | {r.deviation:+.1%} | ±{r.tolerance:.0%} | "
-                       f"{'yes' if r.within else '**no**'} |")
+            out.append(
+                f"| {r.speed_kph:g} km/h | {r.quantity} | {r.thesis:{fmt}} | "
+                f"{r.sbwopt:{fmt}} | {r.deviation:+.1%} | ±{r.tolerance:.0%} | "
+                f"{'yes' if r.within else '**no**'} |"
+            )
         out += ["", f"| speed | ordering (≤ allows a {TIE:.0%} tie) | holds |", "|---|---|---|"]
         for o in self.orderings:
-            out.append(f"| {o.speed_kph:g} km/h | {o.statement} | "
-                       f"{'yes' if o.holds else '**no**'} |")
+            out.append(
+                f"| {o.speed_kph:g} km/h | {o.statement} | {'yes' if o.holds else '**no**'} |"
+            )
         out += ["", f"Verdict: {self.verdict()}"]
         return "\n".join(out) + "\n"
 
     def to_dict(self) -> dict[str, object]:
         """Plain data (for JSON): rows, orderings, verdict."""
-        return {"rows": [{"speed_kph": r.speed_kph, "quantity": r.quantity, "kind": r.kind,
-                          "thesis": r.thesis, "sbwopt": r.sbwopt, "deviation": r.deviation,
-                          "tolerance": r.tolerance, "within": r.within} for r in self.rows],
-                "orderings": [{"speed_kph": o.speed_kph, "statement": o.statement,
-                               "holds": o.holds} for o in self.orderings],
-                "all_within": self.all_within, "verdict": self.verdict()}
+        return {
+            "rows": [
+                {
+                    "speed_kph": r.speed_kph,
+                    "quantity": r.quantity,
+                    "kind": r.kind,
+                    "thesis": r.thesis,
+                    "sbwopt": r.sbwopt,
+                    "deviation": r.deviation,
+                    "tolerance": r.tolerance,
+                    "within": r.within,
+                }
+                for r in self.rows
+            ],
+            "orderings": [
+                {"speed_kph": o.speed_kph, "statement": o.statement, "holds": o.holds}
+                for o in self.orderings
+            ],
+            "all_within": self.all_within,
+            "verdict": self.verdict(),
+        }
 
 
 def fidelity(tables: ThesisTables) -> Fidelity:
@@ -492,19 +588,43 @@ def fidelity(tables: ThesisTables) -> Fidelity:
         ref = THESIS_TOTAL_ENERGY_J[kph]
         e = {k: t.metrics[k].energy_j for k in ("M", *_RATIOS)}
         for k in _RATIOS:
-            rows.append(FidelityRow(t.speed_kph, f"E({k})/E(M)", "ratio", ref[k] / ref["M"],
-                                    e[k] / e["M"] if e["M"] > 0 else float("inf")))
-        rows.append(FidelityRow(t.speed_kph, "brake on, B (%)", "on-time",
-                                THESIS_BRAKE_ON_PCT[kph], t.metrics["B"].brake_on_pct))
+            rows.append(
+                FidelityRow(
+                    t.speed_kph,
+                    f"E({k})/E(M)",
+                    "ratio",
+                    ref[k] / ref["M"],
+                    e[k] / e["M"] if e["M"] > 0 else float("inf"),
+                )
+            )
+        rows.append(
+            FidelityRow(
+                t.speed_kph,
+                "brake on, B (%)",
+                "on-time",
+                THESIS_BRAKE_ON_PCT[kph],
+                t.metrics["B"].brake_on_pct,
+            )
+        )
         pis = THESIS_PI_NM2.get(kph, {})
         for k, v in pis.items():
             rows.append(FidelityRow(t.speed_kph, f"PI({k})", "pi", v, t.metrics[k].pi_nm2))
-        orderings += [_ordering(t.speed_kph, "E(S+B+M)", e["S+B+M"], "≤", "E(B+M)", e["B+M"]),
-                      _ordering(t.speed_kph, "E(B+M)", e["B+M"], "≤", "E(S+M)", e["S+M"]),
-                      _ordering(t.speed_kph, "E(S+M)", e["S+M"], "<", "E(M)", e["M"])]
+        orderings += [
+            _ordering(t.speed_kph, "E(S+B+M)", e["S+B+M"], "≤", "E(B+M)", e["B+M"]),
+            _ordering(t.speed_kph, "E(B+M)", e["B+M"], "≤", "E(S+M)", e["S+M"]),
+            _ordering(t.speed_kph, "E(S+M)", e["S+M"], "<", "E(M)", e["M"]),
+        ]
         if {"S", "B"} <= set(pis):
-            orderings.append(_ordering(t.speed_kph, "PI(B)", t.metrics["B"].pi_nm2, "<",
-                                       "PI(S)", t.metrics["S"].pi_nm2))
+            orderings.append(
+                _ordering(
+                    t.speed_kph,
+                    "PI(B)",
+                    t.metrics["B"].pi_nm2,
+                    "<",
+                    "PI(S)",
+                    t.metrics["S"].pi_nm2,
+                )
+            )
     return Fidelity(rows=tuple(rows), orderings=tuple(orderings))
 
 

@@ -87,8 +87,11 @@ class DesignEvaluation:
     def to_row(self) -> dict[str, Any]:
         """The row of ``designs.csv`` (without the study-level ``feasible``/``pareto``)."""
         row: dict[str, Any] = {
-            "design_index": self.index, "design_id": self.design_id,
-            "spring_id": self.spring_id, "brake_id": self.brake_id, "motor_id": self.motor_id,
+            "design_index": self.index,
+            "design_id": self.design_id,
+            "spring_id": self.spring_id,
+            "brake_id": self.brake_id,
+            "motor_id": self.motor_id,
             "spring_rate_nm_per_rad": self.spring_rate_nm_per_rad,
         }
         row.update({k: self.metrics[k] for k in METRIC_NAMES})
@@ -117,11 +120,13 @@ class _Ids(TypedDict):
 
 def _ids(design: Design) -> _Ids:
     """The id fields of a :class:`DesignEvaluation` ("" where a part is absent)."""
-    return _Ids(design_id=design.design_id,
-                spring_id=design.spring.id if design.spring is not None else "",
-                brake_id=design.brake.id if design.brake is not None else "",
-                motor_id=design.motor.id if design.motor is not None else "",
-                spring_rate_nm_per_rad=design.spring_rate_nm_per_rad)
+    return _Ids(
+        design_id=design.design_id,
+        spring_id=design.spring.id if design.spring is not None else "",
+        brake_id=design.brake.id if design.brake is not None else "",
+        motor_id=design.motor.id if design.motor is not None else "",
+        spring_rate_nm_per_rad=design.spring_rate_nm_per_rad,
+    )
 
 
 def _record(index: int, design: Design, results, weights) -> DesignEvaluation:
@@ -138,20 +143,34 @@ def _record(index: int, design: Design, results, weights) -> DesignEvaluation:
             met = False
         if NON_FINITE not in statuses:
             statuses = statuses + (NON_FINITE,)
-    return DesignEvaluation(index=index, **_ids(design), metrics=agg, rated=rated,
-                            pi_budget_met=met, statuses=statuses, violations=violations)
+    return DesignEvaluation(
+        index=index,
+        **_ids(design),
+        metrics=agg,
+        rated=rated,
+        pi_budget_met=met,
+        statuses=statuses,
+        violations=violations,
+    )
 
 
-def _failed_record(index: int, design: Design, trace: Trace, exc: SolverError,
-                   n_traces: int) -> DesignEvaluation:
+def _failed_record(
+    index: int, design: Design, trace: Trace, exc: SolverError, n_traces: int
+) -> DesignEvaluation:
     """The record of a design whose allocation raised: metrics NaN, cost and mass its own."""
     metrics = {k: float("nan") for k in METRIC_NAMES}
     metrics.update(cost_usd=float(design.cost_usd), mass_kg=float(design.mass_kg))
     word = exc.status or "error"
     status = word if word.startswith(FAILED_PREFIX) else FAILED_PREFIX + word
-    return DesignEvaluation(index=index, **_ids(design), metrics=metrics, rated=False,
-                            pi_budget_met=False, statuses=(status,) * n_traces,
-                            violations=(f"{trace.name}: {exc.what}",))
+    return DesignEvaluation(
+        index=index,
+        **_ids(design),
+        metrics=metrics,
+        rated=False,
+        pi_budget_met=False,
+        statuses=(status,) * n_traces,
+        violations=(f"{trace.name}: {exc.what}",),
+    )
 
 
 def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvaluation]:
@@ -165,8 +184,11 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
     """
     from ..metrics import ON_CURRENT_A, Metrics, compute_metrics, trapezoid
 
-    base = Design(spring=spring, brake=brake, motor=pairs[0][1]) \
-        if spring is None and brake is None else Design(spring=spring, brake=brake)
+    base = (
+        Design(spring=spring, brake=brake, motor=pairs[0][1])
+        if spring is None and brake is None
+        else Design(spring=spring, brake=brake)
+    )
     shares = [passive_share(base, tr) for tr in traces]
     motors = [m for _, m in pairs if m is not None]
     cost0 = sum(p.cost_usd for p in (spring, brake) if p is not None)
@@ -174,27 +196,46 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
     kt = np.array([m.torque_constant_nm_per_a for m in motors])
     res = np.array([m.resistance_ohm for m in motors])
     peak = np.array([m.peak_torque_nm for m in motors])
-    cont = np.array([m.continuous_torque_nm if m.continuous_torque_nm is not None else np.inf
-                     for m in motors])
-    volt = np.array([m.voltage_v if m.voltage_v is not None and m.back_emf_constant is not None
-                     else np.inf for m in motors])
+    cont = np.array(
+        [m.continuous_torque_nm if m.continuous_torque_nm is not None else np.inf for m in motors]
+    )
+    volt = np.array(
+        [
+            m.voltage_v if m.voltage_v is not None and m.back_emf_constant is not None else np.inf
+            for m in motors
+        ]
+    )
     ke = np.array([m.back_emf_constant or 0.0 for m in motors])
-    per_trace_without: list[Metrics] = []   # the design without a motor
+    per_trace_without: list[Metrics] = []  # the design without a motor
     per_trace_with: list[list[Metrics]] = []  # per trace, per motor
     broken = np.zeros(len(motors), bool)
     slack = 1.0 + 1e-9
     for tr, sh in zip(traces, shares, strict=True):
         zeros = np.zeros(tr.n)
         r_brake = brake.coil_resistance_ohm if brake is not None else 0.0
-        without = compute_metrics(tr.torque_nm, sh.spring_torque_nm, sh.brake_torque_nm, zeros,
-                                  sh.brake_current_a, zeros, tr.dt_s,
-                                  brake_resistance_ohm=r_brake)
+        without = compute_metrics(
+            tr.torque_nm,
+            sh.spring_torque_nm,
+            sh.brake_torque_nm,
+            zeros,
+            sh.brake_current_a,
+            zeros,
+            tr.dt_s,
+            brake_resistance_ohm=r_brake,
+        )
         per_trace_without.append(without)
         if not motors:
             continue
-        with_m = compute_metrics(tr.torque_nm, sh.spring_torque_nm, sh.brake_torque_nm,
-                                 sh.motor_torque_nm, sh.brake_current_a, zeros, tr.dt_s,
-                                 brake_resistance_ohm=r_brake)
+        with_m = compute_metrics(
+            tr.torque_nm,
+            sh.spring_torque_nm,
+            sh.brake_torque_nm,
+            sh.motor_torque_nm,
+            sh.brake_current_a,
+            zeros,
+            tr.dt_s,
+            brake_resistance_ohm=r_brake,
+        )
         r = sh.motor_torque_nm
         r_abs = np.abs(r)
         r_peak = float(r_abs.max())
@@ -203,17 +244,27 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
         srt = np.sort(r_abs)
         on = 100.0 * (tr.n - np.searchsorted(srt, ON_CURRENT_A * kt, side="right")) / tr.n
         e_m = res / kt**2 * r2
-        v_max = np.max(np.abs(res[:, None] * (r[None, :] / kt[:, None])
-                              + ke[:, None] * tr.steer_rate_rad_s[None, :]), axis=1)
+        v_max = np.max(
+            np.abs(
+                res[:, None] * (r[None, :] / kt[:, None])
+                + ke[:, None] * tr.steer_rate_rad_s[None, :]
+            ),
+            axis=1,
+        )
         broken |= (r_peak > peak * slack) | (rms > cont * slack) | (v_max > volt * slack)
         base_d = with_m.to_dict()
         rows = []
         for j in range(len(motors)):
             d = dict(base_d)
-            d.update(motor_energy_j=float(e_m[j]), energy_j=float(e_m[j]) + with_m.brake_energy_j,
-                     peak_motor_torque_nm=r_peak, peak_motor_current_a=r_peak / kt[j],
-                     peak_motor_power_w=float(res[j] * (r_peak / kt[j]) ** 2),
-                     rms_motor_torque_nm=rms, motor_on_pct=float(on[j]))
+            d.update(
+                motor_energy_j=float(e_m[j]),
+                energy_j=float(e_m[j]) + with_m.brake_energy_j,
+                peak_motor_torque_nm=r_peak,
+                peak_motor_current_a=r_peak / kt[j],
+                peak_motor_power_w=float(res[j] * (r_peak / kt[j]) ** 2),
+                rms_motor_torque_nm=rms,
+                motor_on_pct=float(on[j]),
+            )
             rows.append(Metrics(**d))
         per_trace_with.append(rows)
     out: list[DesignEvaluation] = []
@@ -224,8 +275,9 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
             items = per_trace_without
         else:
             if broken[j]:  # the rare design that breaks a rating: its messages, one by one
-                results = [heuristic_result(design, tr, sh) for tr, sh in
-                           zip(traces, shares, strict=True)]
+                results = [
+                    heuristic_result(design, tr, sh) for tr, sh in zip(traces, shares, strict=True)
+                ]
                 out.append(_record(idx, design, results, weights))
                 j += 1
                 continue
@@ -238,18 +290,35 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
         statuses = tuple("ok" if f else NON_FINITE for f in ok)
         if not _finite(agg) and all(ok):
             statuses = statuses + (NON_FINITE,)
-        violations = tuple(f"{tr.name}: a metric is not a finite number (the demand or a "
-                           "part's values overflow double precision)"
-                           for tr, f in zip(traces, ok, strict=True) if not f)
-        out.append(DesignEvaluation(index=idx, **_ids(design), metrics=agg,
-                                    rated=NON_FINITE not in statuses, pi_budget_met=None,
-                                    statuses=statuses, violations=violations))
+        violations = tuple(
+            f"{tr.name}: a metric is not a finite number (the demand or a "
+            "part's values overflow double precision)"
+            for tr, f in zip(traces, ok, strict=True)
+            if not f
+        )
+        out.append(
+            DesignEvaluation(
+                index=idx,
+                **_ids(design),
+                metrics=agg,
+                rated=NON_FINITE not in statuses,
+                pi_budget_met=None,
+                statuses=statuses,
+                violations=violations,
+            )
+        )
     return out
 
 
-def evaluate_group(spring, brake, motors: Sequence, indices: Sequence[int],
-                   traces: Sequence[Trace], weights: Sequence[float],
-                   spec: AllocationSpec) -> list[DesignEvaluation]:
+def evaluate_group(
+    spring,
+    brake,
+    motors: Sequence,
+    indices: Sequence[int],
+    traces: Sequence[Trace],
+    weights: Sequence[float],
+    spec: AllocationSpec,
+) -> list[DesignEvaluation]:
     """Evaluate every design (spring, brake, motor) for ``motor`` in ``motors``.
 
     Parameters
@@ -271,24 +340,29 @@ def evaluate_group(spring, brake, motors: Sequence, indices: Sequence[int],
         In the order of ``motors``; the empty design is skipped.
     """
     out: list[DesignEvaluation] = []
-    pairs = [(i, m) for i, m in zip(indices, motors, strict=True)
-             if not (spring is None and brake is None and m is None)]
+    pairs = [
+        (i, m)
+        for i, m in zip(indices, motors, strict=True)
+        if not (spring is None and brake is None and m is None)
+    ]
     if not pairs:
         return out
     if spec.strategy == "heuristic":
         return _heuristic_group(spring, brake, pairs, traces, weights)
     budget = spec.pi_max_nm2
     if budget is None:
-        raise UsageError("the optimal strategy needs a PI budget, got none", "pi_max_nm2",
-                         "give a budget in (N·m)², e.g. 1e-3")
+        raise UsageError(
+            "the optimal strategy needs a PI budget, got none",
+            "pi_max_nm2",
+            "give a budget in (N·m)², e.g. 1e-3",
+        )
     hints: list[float | None] = [None] * len(traces)
     for idx, motor in pairs:
         design = Design(spring=spring, brake=brake, motor=motor)
         results, failed = [], None
         for j, tr in enumerate(traces):
             try:
-                r = allocate_optimal(design, tr, budget, method=spec.method,
-                                     mu_hint=hints[j])
+                r = allocate_optimal(design, tr, budget, method=spec.method, mu_hint=hints[j])
             except SolverError as exc:  # this design's failure, not the group's
                 failed = _failed_record(idx, design, tr, exc, len(traces))
                 break

@@ -34,8 +34,15 @@ from ..errors import SbwoptError, UsageError
 from ..trace import Trace
 from .evaluate import AllocationSpec, evaluate_group
 
-__all__ = ["GroupTask", "make_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor",
-           "check_scheduler_address", "NO_WORKER_WAIT_S"]
+__all__ = [
+    "GroupTask",
+    "make_executor",
+    "InlineExecutor",
+    "LocalExecutor",
+    "DaskExecutor",
+    "check_scheduler_address",
+    "NO_WORKER_WAIT_S",
+]
 
 #: seconds a Dask run waits with no worker in the cluster before it gives up
 NO_WORKER_WAIT_S = 30.0
@@ -56,8 +63,11 @@ def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
     """
     text = str(address)
     if not is_scheduler_address(text):
-        raise UsageError(f"must be a scheduler address tcp://host:port, got {text[:60]!r}",
-                         where, "write it like tcp://10.0.0.5:8786")
+        raise UsageError(
+            f"must be a scheduler address tcp://host:port, got {text[:60]!r}",
+            where,
+            "write it like tcp://10.0.0.5:8786",
+        )
     return text
 
 
@@ -66,13 +76,16 @@ def _group_failure(key: str, exc: BaseException) -> SbwoptError:
     if isinstance(exc, SbwoptError):
         return exc
     text = " ".join(str(exc).split())[:60]
-    return UsageError(f"evaluating the designs of {key!r} failed ({type(exc).__name__}: "
-                      f"{text})", "design space",
-                      "the other groups are kept; run the study again to retry this one")
+    return UsageError(
+        f"evaluating the designs of {key!r} failed ({type(exc).__name__}: {text})",
+        "design space",
+        "the other groups are kept; run the study again to retry this one",
+    )
 
 
-def _collect(results: Iterable[tuple[GroupTask, Callable[[], Any]]]
-             ) -> Iterator[tuple[str, list[dict[str, Any]]]]:
+def _collect(
+    results: Iterable[tuple[GroupTask, Callable[[], Any]]],
+) -> Iterator[tuple[str, list[dict[str, Any]]]]:
     """Yield each result; remember the first failure and raise it at the end."""
     failure: SbwoptError | None = None
     cause: BaseException | None = None
@@ -103,8 +116,9 @@ class GroupTask:
 
 
 def _rows(task: GroupTask, traces, weights, spec) -> tuple[str, list[dict[str, Any]]]:
-    evals = evaluate_group(task.spring, task.brake, task.motors, task.indices, traces, weights,
-                           spec)
+    evals = evaluate_group(
+        task.spring, task.brake, task.motors, task.indices, traces, weights, spec
+    )
     return task.key, [e.to_row() for e in evals]
 
 
@@ -142,11 +156,12 @@ def _die_with_parent(parent_pid: int) -> None:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
         except (OSError, AttributeError):
-            pass   # the watchdog below still ends the worker
-    if os.getppid() != parent_pid:   # the parent died before the signal was armed
+            pass  # the watchdog below still ends the worker
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
         os._exit(1)
-    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
-                     name="sbwopt-parent-watch").start()
+    threading.Thread(
+        target=_watch_parent, args=(parent_pid,), daemon=True, name="sbwopt-parent-watch"
+    ).start()
 
 
 def _init_worker(parent_pid, traces, weights, spec) -> None:
@@ -166,14 +181,17 @@ class LocalExecutor:
 
     kind = "local"
 
-    def __init__(self, traces: Sequence[Trace], weights: Sequence[float], spec: AllocationSpec,
-                 workers: int):
+    def __init__(
+        self, traces: Sequence[Trace], weights: Sequence[float], spec: AllocationSpec, workers: int
+    ):
         self.workers = workers
         ctx = multiprocessing.get_context("spawn")
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                         initializer=_init_worker,
-                                         initargs=(os.getpid(), list(traces), list(weights),
-                                                   spec))
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=ctx,
+            initializer=_init_worker,
+            initargs=(os.getpid(), list(traces), list(weights), spec),
+        )
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
         """Yield ``(key, rows)`` as tasks finish, keeping a bounded number in flight."""
@@ -210,9 +228,12 @@ class LocalExecutor:
 
 
 def _pool_broken() -> UsageError:
-    return UsageError("a worker process died during the search (killed, or out of memory)",
-                      "workers", "finished groups are kept; run the study again to resume, "
-                      "with fewer workers if memory ran out")
+    return UsageError(
+        "a worker process died during the search (killed, or out of memory)",
+        "workers",
+        "finished groups are kept; run the study again to resume, "
+        "with fewer workers if memory ran out",
+    )
 
 
 def _dask_work(task: GroupTask, state):
@@ -225,17 +246,26 @@ class DaskExecutor:
 
     kind = "dask"
 
-    def __init__(self, traces: Sequence[Trace], weights: Sequence[float], spec: AllocationSpec,
-                 scheduler: Any):
+    def __init__(
+        self,
+        traces: Sequence[Trace],
+        weights: Sequence[float],
+        spec: AllocationSpec,
+        scheduler: Any,
+    ):
         try:
             from distributed import Client
         except ImportError:
-            raise UsageError("evaluation on a Dask cluster needs the 'distributed' package",
-                             "scheduler", "pip install 'sbwopt[dask]'") from None
+            raise UsageError(
+                "evaluation on a Dask cluster needs the 'distributed' package",
+                "scheduler",
+                "pip install 'sbwopt[dask]'",
+            ) from None
         if isinstance(scheduler, Client):
             self._client, self._own = scheduler, False
-            self._address = str(getattr(getattr(scheduler, "scheduler", None), "address",
-                                        "the client's scheduler"))
+            self._address = str(
+                getattr(getattr(scheduler, "scheduler", None), "address", "the client's scheduler")
+            )
         else:
             self._address = check_scheduler_address(scheduler)
             self._quiet()
@@ -243,9 +273,11 @@ class DaskExecutor:
                 self._client, self._own = Client(self._address, timeout="10s"), True
             except (OSError, TimeoutError) as exc:
                 self.close()
-                raise UsageError(f"cannot reach the Dask scheduler at {self._address} "
-                                 f"({type(exc).__name__})", "scheduler",
-                                 "start the scheduler or check the address") from None
+                raise UsageError(
+                    f"cannot reach the Dask scheduler at {self._address} ({type(exc).__name__})",
+                    "scheduler",
+                    "start the scheduler or check the address",
+                ) from None
         try:
             if not self._client.nthreads():
                 try:
@@ -254,8 +286,7 @@ class DaskExecutor:
                     self.close()
                     raise self._no_worker() from None
             self.workers = sum(self._client.nthreads().values()) or 1
-            self._state = self._client.scatter((list(traces), list(weights), spec),
-                                               broadcast=True)
+            self._state = self._client.scatter((list(traces), list(weights), spec), broadcast=True)
         except UsageError:
             raise
         except Exception as exc:
@@ -263,9 +294,11 @@ class DaskExecutor:
             raise self._lost(exc) from None
 
     def _no_worker(self) -> UsageError:
-        return UsageError(f"the Dask cluster at {self._address} has had no worker for "
-                          f"{NO_WORKER_WAIT_S:g} s", "scheduler", "finished groups are kept; "
-                          "start workers and run the study again to resume")
+        return UsageError(
+            f"the Dask cluster at {self._address} has had no worker for {NO_WORKER_WAIT_S:g} s",
+            "scheduler",
+            "finished groups are kept; start workers and run the study again to resume",
+        )
 
     def _lost(self, exc: BaseException | None) -> UsageError:
         if exc is None:
@@ -273,9 +306,11 @@ class DaskExecutor:
         else:
             text = " ".join(str(exc).split())[:60]
             why = type(exc).__name__ + (f": {text}" if text else "")
-        return UsageError(f"the Dask cluster at {self._address} failed during the search "
-                          f"({why})", "scheduler", "finished groups are kept; restart the "
-                          "cluster and run the study again to resume")
+        return UsageError(
+            f"the Dask cluster at {self._address} failed during the search ({why})",
+            "scheduler",
+            "finished groups are kept; restart the cluster and run the study again to resume",
+        )
 
     def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
         """Yield ``(key, rows)`` as tasks finish on the cluster.
@@ -291,8 +326,9 @@ class DaskExecutor:
 
     def _finished(self, tasks: Iterable[GroupTask]):
         try:
-            pending = {self._client.submit(_dask_work, t, self._state, pure=False): t
-                       for t in tasks}
+            pending = {
+                self._client.submit(_dask_work, t, self._state, pure=False): t for t in tasks
+            }
         except Exception as exc:
             raise self._lost(exc) from None
         idle_since: float | None = None
@@ -308,7 +344,7 @@ class DaskExecutor:
                     yield task, partial(_raise, err)
                 elif fut.status == "finished":
                     yield task, fut.result
-                else:   # cancelled: its worker, its input data or the scheduler was lost
+                else:  # cancelled: its worker, its input data or the scheduler was lost
                     raise self._lost(None) from None
             if done or not pending:
                 continue
@@ -345,7 +381,7 @@ class DaskExecutor:
             try:
                 self._client.close(timeout=5)
             except Exception:
-                pass   # the cluster is already gone
+                pass  # the cluster is already gone
         if hasattr(self, "_log_level"):
             logging.getLogger("distributed").setLevel(self._log_level)
             del self._log_level

@@ -39,8 +39,16 @@ LOCK_WAIT_S = 0.5
 
 _TEXT_KEYS = ("design_id", "spring_id", "brake_id", "motor_id", "status", "violations")
 #: the keys of one journal row (a ``designs.csv`` row without ``feasible``/``pareto``)
-ROW_KEYS = frozenset(("design_index", "spring_rate_nm_per_rad", "rated", "pi_budget_met",
-                      *_TEXT_KEYS, *METRIC_NAMES))
+ROW_KEYS = frozenset(
+    (
+        "design_index",
+        "spring_rate_nm_per_rad",
+        "rated",
+        "pi_budget_met",
+        *_TEXT_KEYS,
+        *METRIC_NAMES,
+    )
+)
 
 
 def fingerprint(parts: Iterable[bytes | str]) -> str:
@@ -69,8 +77,11 @@ def row_problem(row: Any, index: int, design_id: str) -> str | None:
         return "not a record"
     if set(row) != ROW_KEYS:
         return "wrong keys"
-    if not (isinstance(row["design_index"], int) and not isinstance(row["design_index"], bool)
-            and row["design_index"] == index):
+    if not (
+        isinstance(row["design_index"], int)
+        and not isinstance(row["design_index"], bool)
+        and row["design_index"] == index
+    ):
         return "wrong design index"
     if row["design_id"] != design_id:
         return "wrong design id"
@@ -90,9 +101,12 @@ def row_problem(row: Any, index: int, design_id: str) -> str | None:
 
 def _write_error(path: Path, exc: OSError) -> InputFileError:
     reason = exc.strerror or type(exc).__name__
-    return InputFileError(f"cannot write the evaluation journal ({reason})", str(path),
-                          "free disk space or make the output folder writable; finished "
-                          "groups are kept and a new run resumes from them")
+    return InputFileError(
+        f"cannot write the evaluation journal ({reason})",
+        str(path),
+        "free disk space or make the output folder writable; finished "
+        "groups are kept and a new run resumes from them",
+    )
 
 
 class Journal:
@@ -119,8 +133,12 @@ class Journal:
     Use as a context manager, or call :meth:`close`.
     """
 
-    def __init__(self, path: str | Path, key: str,
-                 expected: Mapping[str, Sequence[tuple[int, str]]] | None = None):
+    def __init__(
+        self,
+        path: str | Path,
+        key: str,
+        expected: Mapping[str, Sequence[tuple[int, str]]] | None = None,
+    ):
         self.path = Path(path)
         self.key = key
         self.stale: Path | None = None
@@ -130,14 +148,18 @@ class Journal:
         self._fh = None
         try:
             self._load()
-            self._fh = open(self.path, "ab")   # held open for the whole run
+            self._fh = open(self.path, "ab")  # held open for the whole run
         except OSError as exc:
             raise _write_error(self.path, exc) from None
 
     # ----------------------------------------------------------------- read
     def _trusted(self, obj: Any) -> bool:
-        if not (isinstance(obj, dict) and set(obj) == {"group", "rows"}
-                and isinstance(obj["group"], str) and isinstance(obj["rows"], list)):
+        if not (
+            isinstance(obj, dict)
+            and set(obj) == {"group", "rows"}
+            and isinstance(obj["group"], str)
+            and isinstance(obj["rows"], list)
+        ):
             return False
         if self._expected is None:
             return True
@@ -152,8 +174,11 @@ class Journal:
             self._start()
             return
         if not self.path.is_file():
-            raise InputFileError("the evaluation journal is not a file", str(self.path),
-                                 "remove it or choose another output folder")
+            raise InputFileError(
+                "the evaluation journal is not a file",
+                str(self.path),
+                "remove it or choose another output folder",
+            )
         lines = [raw for raw in self.path.read_bytes().split(b"\n") if raw.strip()]
         header: Any = None
         if lines:
@@ -161,8 +186,11 @@ class Journal:
                 header = json.loads(lines[0])
             except (json.JSONDecodeError, UnicodeDecodeError):
                 header = None
-        if not (isinstance(header, dict) and header.get("fingerprint") == self.key
-                and header.get("version") == _VERSION):
+        if not (
+            isinstance(header, dict)
+            and header.get("fingerprint") == self.key
+            and header.get("version") == _VERSION
+        ):
             self.stale = self.path.with_name(self.path.name + ".stale")
             os.replace(self.path, self.stale)
             self._start()
@@ -172,7 +200,7 @@ class Journal:
             try:
                 obj = json.loads(raw)
             except (json.JSONDecodeError, UnicodeDecodeError):
-                obj = None   # a line cut short by a kill, or damaged
+                obj = None  # a line cut short by a kill, or damaged
             if self._trusted(obj):
                 self._groups[obj["group"]] = obj["rows"]
                 good.append(raw)
@@ -232,7 +260,7 @@ class Journal:
             try:
                 fh.close()
             except OSError:
-                pass   # every record was already flushed and synced, or reported
+                pass  # every record was already flushed and synced, or reported
 
     def __enter__(self) -> Journal:
         return self
@@ -261,10 +289,15 @@ def lock_output(folder: Path, wait_s: float = LOCK_WAIT_S):
     try:
         lock.acquire()
     except Timeout:
-        raise UsageError("another search is running in this output folder", str(folder),
-                         "wait for it to finish or choose another output folder") from None
+        raise UsageError(
+            "another search is running in this output folder",
+            str(folder),
+            "wait for it to finish or choose another output folder",
+        ) from None
     except OSError as exc:
-        raise InputFileError(f"cannot lock the output folder ({exc.strerror or exc})",
-                             str(folder), "make the output folder writable or choose "
-                             "another one") from None
+        raise InputFileError(
+            f"cannot lock the output folder ({exc.strerror or exc})",
+            str(folder),
+            "make the output folder writable or choose another one",
+        ) from None
     return lock

@@ -53,13 +53,15 @@ def make_sampler(name: str, seed: int):
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed, constraints_func=constraints)
     if name == "tpe":
-        return optuna.samplers.TPESampler(seed=seed, constraints_func=constraints,
-                                          multivariate=True)
+        return optuna.samplers.TPESampler(
+            seed=seed, constraints_func=constraints, multivariate=True
+        )
     return optuna.samplers.RandomSampler(seed=seed)
 
 
-def run_optuna(study, space, spec: AllocationSpec, out_dir, key: str, progress=None
-               ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+def run_optuna(
+    study, space, spec: AllocationSpec, out_dir, key: str, progress=None
+) -> tuple[list[dict[str, Any]], dict[str, Any]]:
     """Run (or continue) the optuna search of a study.
 
     Parameters
@@ -88,15 +90,17 @@ def run_optuna(study, space, spec: AllocationSpec, out_dir, key: str, progress=N
     try:
         return _search(study, space, spec, db, key, progress)
     except (optuna.exceptions.StorageInternalError, _sql_error()) as exc:
-        raise InputFileError(f"not a usable optuna trial store ({_first_line(exc)})", str(db),
-                             "delete it to start the optuna search over, or choose another "
-                             "output folder") from None
+        raise InputFileError(
+            f"not a usable optuna trial store ({_first_line(exc)})",
+            str(db),
+            "delete it to start the optuna search over, or choose another output folder",
+        ) from None
 
 
 def _sql_error() -> type[BaseException]:
     try:
         from sqlalchemy.exc import SQLAlchemyError
-    except ImportError:   # optuna always brings it; keep the except clause valid anyway
+    except ImportError:  # optuna always brings it; keep the except clause valid anyway
         return OSError
     return SQLAlchemyError
 
@@ -116,13 +120,19 @@ def _search(study, space, spec: AllocationSpec, db, key: str, progress):
     cfg = study.config.search
     objectives = list(study.objectives)
     if db.exists() and not db.is_file():
-        raise InputFileError("the optuna trial store is not a file", str(db),
-                             "remove it or choose another output folder")
+        raise InputFileError(
+            "the optuna trial store is not a file",
+            str(db),
+            "remove it or choose another output folder",
+        )
     storage = f"sqlite:///{db.resolve()}"
-    ostudy = optuna.create_study(study_name=f"sbwopt-{key[:24]}", storage=storage,
-                                 directions=["minimize"] * len(objectives),
-                                 sampler=make_sampler(cfg.sampler or "nsga2", cfg.seed or 0),
-                                 load_if_exists=True)
+    ostudy = optuna.create_study(
+        study_name=f"sbwopt-{key[:24]}",
+        storage=storage,
+        directions=["minimize"] * len(objectives),
+        sampler=make_sampler(cfg.sampler or "nsga2", cfg.seed or 0),
+        load_if_exists=True,
+    )
     on_trial = _trial_constraints()
     rows: dict[int, dict[str, Any]] = {}
     finished = 0
@@ -133,12 +143,18 @@ def _search(study, space, spec: AllocationSpec, db, key: str, progress):
             continue
         idx = stored.get("design_index")
         # a stored row is trusted only if it is a valid row of this design space's design
-        if (isinstance(idx, int) and not isinstance(idx, bool) and 0 <= idx < len(space)
-                and row_problem(stored, idx, space.design_at(idx).design_id) is None):
+        if (
+            isinstance(idx, int)
+            and not isinstance(idx, bool)
+            and 0 <= idx < len(space)
+            and row_problem(stored, idx, space.design_at(idx).design_id) is None
+        ):
             rows[idx] = stored
     resumed = finished
-    dists: dict[str, BaseDistribution] = {kind: CategoricalDistribution(list(range(size)))
-             for kind, size in zip(("spring", "brake", "motor"), space.shape, strict=True)}
+    dists: dict[str, BaseDistribution] = {
+        kind: CategoricalDistribution(list(range(size)))
+        for kind, size in zip(("spring", "brake", "motor"), space.shape, strict=True)
+    }
     constraints = study.constraints
     evaluated = 0
     while finished < cfg.trials:
@@ -151,27 +167,44 @@ def _search(study, space, spec: AllocationSpec, db, key: str, progress):
             idx = int(space.index_from_choice(s, b, m))
             row = rows.get(idx)
             if row is None:
-                ev = evaluate_group(space.springs[s], space.brakes[b], [space.motors[m]], [idx],
-                                    study.traces, study.problem_weights, spec)[0]
+                ev = evaluate_group(
+                    space.springs[s],
+                    space.brakes[b],
+                    [space.motors[m]],
+                    [idx],
+                    study.traces,
+                    study.problem_weights,
+                    spec,
+                )[0]
                 row = ev.to_row()
                 rows[idx] = row
                 evaluated += 1
             values = [float(row[o]) for o in objectives]
             finite = all(math.isfinite(v) for v in values)
-            ok = (finite and bool(row["rated"])
-                  and not any(x.split(":", 1)[0] == "solver_failed"
-                              for x in str(row.get("status", "")).split(";"))
-                  and all(bool(bd.satisfied([row[name]])[0])
-                          for name, bd in constraints.items()))
+            ok = (
+                finite
+                and bool(row["rated"])
+                and not any(
+                    x.split(":", 1)[0] == "solver_failed"
+                    for x in str(row.get("status", "")).split(";")
+                )
+                and all(bool(bd.satisfied([row[name]])[0]) for name, bd in constraints.items())
+            )
             _violation(trial, 0.0 if ok else 1.0, on_trial)
             trial.set_user_attr("row", row)
             ostudy.tell(trial, values if finite else [math.inf] * len(objectives))
         finished += 1
         if progress is not None:
             progress.update(1)
-    info = {"trials": int(cfg.trials), "trials_resumed": int(resumed),
-            "designs_evaluated_this_run": int(evaluated), "distinct_designs": len(rows),
-            "sampler": cfg.sampler or "nsga2", "seed": cfg.seed or 0, "storage": storage}
+    info = {
+        "trials": int(cfg.trials),
+        "trials_resumed": int(resumed),
+        "designs_evaluated_this_run": int(evaluated),
+        "distinct_designs": len(rows),
+        "sampler": cfg.sampler or "nsga2",
+        "seed": cfg.seed or 0,
+        "storage": storage,
+    }
     return list(rows.values()), info
 
 

@@ -75,18 +75,18 @@ def _dominated_by_earlier(front: np.ndarray, block: np.ndarray) -> np.ndarray:
         return out
     step = max(1, _BLOCK_CELLS // len(front))
     for start in range(0, len(block), step):
-        part = block[start:start + step]
+        part = block[start : start + step]
         le = front[None, :, 1] <= part[:, None, 1]
         for j in range(2, front.shape[1]):
             le &= front[None, :, j] <= part[:, None, j]
-        out[start:start + step] = le.any(axis=1)
+        out[start : start + step] = le.any(axis=1)
     return out
 
 
 def _dominated_within(block: np.ndarray) -> np.ndarray:
     """Which rows of a lexicographically sorted block of distinct rows an earlier row dominates."""
     n = len(block)
-    le = np.tri(n, k=-1, dtype=bool)   # only earlier rows (j < i) can dominate row i
+    le = np.tri(n, k=-1, dtype=bool)  # only earlier rows (j < i) can dominate row i
     for j in range(1, block.shape[1]):
         le &= block[None, :, j] <= block[:, None, j]
     return np.any(le, axis=1)
@@ -98,7 +98,7 @@ def _front_of_sorted(u: np.ndarray) -> np.ndarray:
     keep = np.zeros(n, dtype=bool)
     if n == 0:
         return keep
-    keep[0] = True   # the lexicographic minimum is never dominated
+    keep[0] = True  # the lexicographic minimum is never dominated
     if k == 1:
         return keep
     if k == 2:
@@ -127,7 +127,7 @@ def _front_of_sorted(u: np.ndarray) -> np.ndarray:
     start = 0
     while start < len(rows):
         size = int(min(_MAX_BLOCK, max(32, _BLOCK_CELLS // max(len(front), 1))))
-        block = rows[start:start + size]
+        block = rows[start : start + size]
         survivors = np.flatnonzero(~_dominated_by_earlier(front, block))
         cand = block[survivors]
         on_front = ~_dominated_within(cand)
@@ -185,8 +185,8 @@ def non_dominated(values: ArrayLike, feasible: ArrayLike | None = None) -> np.nd
     if cand.size == 0:
         return mask
     x = v[cand]
-    x = np.where(x == 0.0, 0.0, x)   # -0.0 and 0.0 are the same value
-    order = np.lexsort(x.T[::-1])    # first column is the primary key
+    x = np.where(x == 0.0, 0.0, x)  # -0.0 and 0.0 are the same value
+    order = np.lexsort(x.T[::-1])  # first column is the primary key
     xs = x[order]
     first = np.ones(len(xs), dtype=bool)
     first[1:] = np.any(xs[1:] != xs[:-1], axis=1)
@@ -212,17 +212,17 @@ def _hv3(p: np.ndarray, ref: np.ndarray) -> float:
     """Volume dominated by 3-D points: sweep in z over an incremental 2-D staircase."""
     order = np.argsort(p[:, 2], kind="stable")
     q = p[order]
-    xs: list[float] = []   # staircase, x ascending
-    ys: list[float] = []   # and y descending
+    xs: list[float] = []  # staircase, x ascending
+    ys: list[float] = []  # and y descending
     rx, ry, rz = (float(c) for c in ref)
     area = 0.0
     volume = 0.0
     for i in range(len(q)):
         x, y, z = (float(c) for c in q[i])
         right = bisect_right(xs, x) - 1
-        if not (right >= 0 and ys[right] <= y):   # not dominated in (x, y)
+        if not (right >= 0 and ys[right] <= y):  # not dominated in (x, y)
             pos = bisect_left(xs, x)
-            cover = ys[pos - 1] if pos > 0 else ry   # height covered left of the old points
+            cover = ys[pos - 1] if pos > 0 else ry  # height covered left of the old points
             end = pos
             while end < len(xs) and ys[end] >= y:
                 end += 1

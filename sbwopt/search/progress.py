@@ -23,8 +23,14 @@ class Progress:
         Text in front of the bar.
     """
 
-    def __init__(self, total: int, stream: TextIO | None = None, label: str = "designs",
-                 force: bool = False, min_interval_s: float = 0.2):
+    def __init__(
+        self,
+        total: int,
+        stream: TextIO | None = None,
+        label: str = "designs",
+        force: bool = False,
+        min_interval_s: float = 0.2,
+    ):
         self.total = max(int(total), 0)
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = force or bool(getattr(self.stream, "isatty", lambda: False)())
@@ -48,8 +54,10 @@ class Progress:
         bar = "#" * int(round(frac * width))
         elapsed = now - self._t0
         eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-        self.stream.write(f"\r{self.label} [{bar:<{width}}] {self.done}/{self.total} "
-                          f"{elapsed:5.1f} s, eta {eta:5.1f} s ")
+        self.stream.write(
+            f"\r{self.label} [{bar:<{width}}] {self.done}/{self.total} "
+            f"{elapsed:5.1f} s, eta {eta:5.1f} s "
+        )
         self.stream.flush()
 
     def close(self) -> None:

@@ -58,11 +58,15 @@ def _options(parts: Sequence, kind: str) -> tuple:
         if part is None:
             continue
         if getattr(part, "kind", None) != kind:
-            raise UsageError(f"{part!r} is not a {kind}", "design space",
-                             f"pass {kind}s in the {kind}s sequence")
+            raise UsageError(
+                f"{part!r} is not a {kind}",
+                "design space",
+                f"pass {kind}s in the {kind}s sequence",
+            )
         if part.id in seen:
-            raise UsageError(f"{kind} {part.id!r} is given twice", "design space",
-                             "give each part once")
+            raise UsageError(
+                f"{kind} {part.id!r} is given twice", "design space", "give each part once"
+            )
         seen.add(part.id)
         out.append(part)
     return tuple(out)
@@ -96,18 +100,26 @@ class DesignSpace:
 
     __slots__ = ("_springs", "_brakes", "_motors", "_shape", "_by_id")
 
-    def __init__(self, springs: Sequence[Spring | None] = (),
-                 brakes: Sequence[MRBrake | None] = (),
-                 motors: Sequence[Motor | None] = ()):
+    def __init__(
+        self,
+        springs: Sequence[Spring | None] = (),
+        brakes: Sequence[MRBrake | None] = (),
+        motors: Sequence[Motor | None] = (),
+    ):
         self._springs = _options(springs, "spring")
         self._brakes = _options(brakes, "brake")
         self._motors = _options(motors, "motor")
         self._shape = (len(self._springs), len(self._brakes), len(self._motors))
         if self._shape == (1, 1, 1):
-            raise UsageError("the design space has no design", "design space",
-                             "give at least one spring, brake or motor")
-        self._by_id = tuple({p.id: i for i, p in enumerate(opts) if p is not None}
-                            for opts in (self._springs, self._brakes, self._motors))
+            raise UsageError(
+                "the design space has no design",
+                "design space",
+                "give at least one spring, brake or motor",
+            )
+        self._by_id = tuple(
+            {p.id: i for i, p in enumerate(opts) if p is not None}
+            for opts in (self._springs, self._brakes, self._motors)
+        )
 
     @classmethod
     def from_study(cls, study: Study) -> DesignSpace:
@@ -141,8 +153,9 @@ class DesignSpace:
 
     def __repr__(self) -> str:
         ns, nb, nm = self._shape
-        return (f"DesignSpace({ns - 1} springs, {nb - 1} brakes, {nm - 1} motors; "
-                f"{len(self)} designs)")
+        return (
+            f"DesignSpace({ns - 1} springs, {nb - 1} brakes, {nm - 1} motors; {len(self)} designs)"
+        )
 
     def __iter__(self) -> Iterator[Design]:
         for spring in self._springs:
@@ -159,8 +172,9 @@ class DesignSpace:
     def _check_indices(self, index: ArrayLike) -> np.ndarray:
         idx = np.asarray(index)
         if idx.dtype == bool or not np.issubdtype(idx.dtype, np.integer):
-            raise UsageError(f"design indices must be whole numbers, got {index!r}",
-                             "design space")
+            raise UsageError(
+                f"design indices must be whole numbers, got {index!r}", "design space"
+            )
         n = len(self)
         if idx.size and (idx.min() < 0 or idx.max() >= n):
             bad = idx[(idx < 0) | (idx >= n)].flat[0]
@@ -185,8 +199,9 @@ class DesignSpace:
         s, b, m = np.unravel_index(idx + 1, self._shape)
         return s, b, m
 
-    def index_from_choice(self, spring: ArrayLike, brake: ArrayLike,
-                          motor: ArrayLike) -> np.ndarray:
+    def index_from_choice(
+        self, spring: ArrayLike, brake: ArrayLike, motor: ArrayLike
+    ) -> np.ndarray:
         """Design indices of option numbers (0 = absent), vectorised.
 
         Parameters
@@ -205,23 +220,28 @@ class DesignSpace:
             For the empty design (all three 0) or an option out of range.
         """
         s, b, m = np.broadcast_arrays(*(np.asarray(x) for x in (spring, brake, motor)))
-        for name, arr, size in zip(("spring", "brake", "motor"), (s, b, m), self._shape,
-                                   strict=True):
+        for name, arr, size in zip(
+            ("spring", "brake", "motor"), (s, b, m), self._shape, strict=True
+        ):
             if arr.dtype == bool or not np.issubdtype(arr.dtype, np.integer):
                 raise UsageError(f"{name} option numbers must be whole numbers", "design space")
             if arr.size and (arr.min() < 0 or arr.max() >= size):
                 raise UsageError(f"{name} option out of range 0..{size - 1}", "design space")
         flat = np.ravel_multi_index((s, b, m), self._shape) - 1
         if np.any(flat < 0):
-            raise UsageError("the empty design (no spring, no brake, no motor) is not a design",
-                             "design space", "choose at least one part")
+            raise UsageError(
+                "the empty design (no spring, no brake, no motor) is not a design",
+                "design space",
+                "choose at least one part",
+            )
         return flat.astype(np.int64)
 
     def design_at(self, index: int) -> Design:
         """The design numbered ``index`` (0 <= index < len)."""
         if np.ndim(index) != 0:
-            raise UsageError("design_at takes one index", "design space",
-                             "use designs(indices) for several")
+            raise UsageError(
+                "design_at takes one index", "design space", "use designs(indices) for several"
+            )
         s, b, m = (int(x) for x in self.choice_at(index))
         return Design(spring=self._springs[s], brake=self._brakes[b], motor=self._motors[m])
 
@@ -247,28 +267,36 @@ class DesignSpace:
         if isinstance(design, Design):
             parts = (design.spring, design.brake, design.motor)
             choice = []
-            for part, table, opts in zip(parts, self._by_id, (self._springs, self._brakes,
-                                                               self._motors), strict=True):
+            for part, table, opts in zip(
+                parts, self._by_id, (self._springs, self._brakes, self._motors), strict=True
+            ):
                 if part is None:
                     choice.append(0)
                     continue
                 pos = table.get(part.id)
                 if pos is None or opts[pos] != part:
-                    raise UsageError(f"design {design.design_id!r} is not in the design space",
-                                     "design space")
+                    raise UsageError(
+                        f"design {design.design_id!r} is not in the design space", "design space"
+                    )
                 choice.append(pos)
             return int(self.index_from_choice(*choice))
         if not isinstance(design, str) or not design:
-            raise UsageError(f"a design id must be a non-empty string, got {design!r}",
-                             "design space")
+            raise UsageError(
+                f"a design id must be a non-empty string, got {design!r}", "design space"
+            )
         matches = {int(self.index_from_choice(*c)) for c in self._parse(design.split("+"))}
         if not matches:
-            raise UsageError(f"design {design!r} is not in the design space", "design space",
-                             "a design id is its part ids joined by '+', in the order "
-                             "spring, brake, motor")
+            raise UsageError(
+                f"design {design!r} is not in the design space",
+                "design space",
+                "a design id is its part ids joined by '+', in the order spring, brake, motor",
+            )
         if len(matches) > 1:
-            raise UsageError(f"design id {design!r} is ambiguous (part ids contain '+')",
-                             "design space", "look the design up by its Design object")
+            raise UsageError(
+                f"design id {design!r} is ambiguous (part ids contain '+')",
+                "design space",
+                "look the design up by its Design object",
+            )
         return matches.pop()
 
     def _parse(self, tokens: list[str], kind: int = 0) -> Iterator[list[int]]:
@@ -301,8 +329,9 @@ class DesignSpace:
             ``range(0, size)``, ``range(size, 2·size)``, ..., the last one shorter.
         """
         if isinstance(size, bool) or not isinstance(size, int | np.integer) or size < 1:
-            raise UsageError(f"chunk size must be a whole number >= 1, got {size!r}",
-                             "design space")
+            raise UsageError(
+                f"chunk size must be a whole number >= 1, got {size!r}", "design space"
+            )
         n = len(self)
         for start in range(0, n, int(size)):
             yield range(start, min(start + int(size), n))

@@ -88,7 +88,8 @@ class HydraulicAssist(StrictModel):
                 f"relief_pressure_pa * piston_area_m2 * pinion_radius_m = "
                 f"{self.max_assist_torque_nm:.4g} N*m of assist is implausibly large",
                 ("relief_pressure_pa", "piston_area_m2", "pinion_radius_m"),
-                "check the units of those keys, e.g. '8 MPa', '7.5 cm**2', '7.3 mm'")
+                "check the units of those keys, e.g. '8 MPa', '7.5 cm**2', '7.3 mm'",
+            )
         return self
 
     # ----------------------------------------------------------------- curve

@@ -29,10 +29,25 @@ from ..trace import Trace, derive_rate
 from .params import VehicleParams
 from .steering import TorqueBreakdown, handwheel_torque
 
-__all__ = ["BicycleStateSpace", "Modes", "SteadyState", "FirstOrderHold", "BicycleResponse",
-           "state_space", "modes", "steady_state", "first_order_hold", "respond",
-           "simulate_open_loop", "check_speed", "G0", "SPEED_LIMITS_M_S",
-           "MODEL_SPEED_RANGE_M_S", "MAX_STEER_ANGLE_RAD", "MAX_RUN_SAMPLES"]
+__all__ = [
+    "BicycleStateSpace",
+    "Modes",
+    "SteadyState",
+    "FirstOrderHold",
+    "BicycleResponse",
+    "state_space",
+    "modes",
+    "steady_state",
+    "first_order_hold",
+    "respond",
+    "simulate_open_loop",
+    "check_speed",
+    "G0",
+    "SPEED_LIMITS_M_S",
+    "MODEL_SPEED_RANGE_M_S",
+    "MAX_STEER_ANGLE_RAD",
+    "MAX_RUN_SAMPLES",
+]
 
 #: standard gravity, m/s² (used to express a_y in g)
 G0 = 9.80665
@@ -60,13 +75,19 @@ def check_speed(speed_m_s: float) -> float:
     except (TypeError, ValueError):
         u = float("nan")
     if not np.isfinite(u) or u <= 0.0:
-        raise UsageError(f"speed must be a finite number > 0 m/s, got {u:g}",
-                         "speed_m_s", "the bicycle model needs a forward speed")
+        raise UsageError(
+            f"speed must be a finite number > 0 m/s, got {u:g}",
+            "speed_m_s",
+            "the bicycle model needs a forward speed",
+        )
     lo, hi = SPEED_LIMITS_M_S
     if not lo <= u <= hi:
-        raise UsageError(f"speed must be between {lo * 3.6:g} and {hi * 3.6:g} km/h "
-                         f"({lo:.4g}–{hi:.4g} m/s), got {u:g} m/s", "speed_m_s",
-                         "give a road speed")
+        raise UsageError(
+            f"speed must be between {lo * 3.6:g} and {hi * 3.6:g} km/h "
+            f"({lo:.4g}–{hi:.4g} m/s), got {u:g} m/s",
+            "speed_m_s",
+            "give a road speed",
+        )
     return u
 
 
@@ -127,20 +148,31 @@ def state_space(vehicle: VehicleParams, speed_m_s: float) -> BicycleStateSpace:
     u = check_speed(speed_m_s)
     m, j = vehicle.mass_kg, vehicle.yaw_inertia_kg_m2
     a_, b_ = vehicle.cg_to_front_axle_m, vehicle.cg_to_rear_axle_m
-    cf, cr = vehicle.cornering_stiffness_front_n_per_rad, vehicle.cornering_stiffness_rear_n_per_rad
+    cf, cr = (
+        vehicle.cornering_stiffness_front_n_per_rad,
+        vehicle.cornering_stiffness_rear_n_per_rad,
+    )
     g = vehicle.steering_gain
-    a = np.array([
-        [-(cf + cr) / (m * u), (b_ * cr - a_ * cf) / (j * u) - m * u / j, cf * g],
-        [(b_ * cr - a_ * cf) / (m * u), -(a_**2 * cf + b_**2 * cr) / (j * u), a_ * cf * g],
-        [0.0, 0.0, 0.0],
-    ])
+    a = np.array(
+        [
+            [-(cf + cr) / (m * u), (b_ * cr - a_ * cf) / (j * u) - m * u / j, cf * g],
+            [(b_ * cr - a_ * cf) / (m * u), -(a_**2 * cf + b_**2 * cr) / (j * u), a_ * cf * g],
+            [0.0, 0.0, 0.0],
+        ]
+    )
     b = np.array([0.0, 0.0, 1.0])
     c_front = np.array([-cf / (m * u), -a_ * cf / (j * u), cf * g])
     c_rear = np.array([-cr / (m * u), b_ * cr / (j * u), 0.0])
-    return BicycleStateSpace(speed_m_s=u, a=a, b=b, c_lat_accel=(c_front + c_rear) / m,
-                             c_front_force=c_front, c_rear_force=c_rear,
-                             c_yaw_rate=np.array([0.0, 1.0 / j, 0.0]),
-                             c_lateral_velocity=np.array([1.0 / m, 0.0, 0.0]))
+    return BicycleStateSpace(
+        speed_m_s=u,
+        a=a,
+        b=b,
+        c_lat_accel=(c_front + c_rear) / m,
+        c_front_force=c_front,
+        c_rear_force=c_rear,
+        c_yaw_rate=np.array([0.0, 1.0 / j, 0.0]),
+        c_lateral_velocity=np.array([1.0 / m, 0.0, 0.0]),
+    )
 
 
 @dataclass(frozen=True)
@@ -191,8 +223,12 @@ def modes(vehicle: VehicleParams, speed_m_s: float) -> Modes:
     trace = float(np.trace(a2))
     wn = float(np.sqrt(abs(det)))
     zeta = float(-trace / (2.0 * wn)) if wn > 0 else float("inf")
-    return Modes(speed_m_s=float(speed_m_s), eigenvalues=(complex(ev[0]), complex(ev[1])),
-                 natural_frequency_rad_s=wn, damping_ratio=zeta)
+    return Modes(
+        speed_m_s=float(speed_m_s),
+        eigenvalues=(complex(ev[0]), complex(ev[1])),
+        natural_frequency_rad_s=wn,
+        damping_ratio=zeta,
+    )
 
 
 @dataclass(frozen=True)
@@ -252,23 +288,30 @@ def steady_state(vehicle: VehicleParams, speed_m_s: float) -> SteadyState:
     k = vehicle.understeer_gradient_rad_per_m_s2
     denom = wheelbase + k * u**2
     if denom <= 0.0:
-        raise VehicleError(f"the vehicle oversteers (K = {k:.4g} rad/(m/s^2)) and has no steady "
-                           f"state at {u * 3.6:.4g} km/h, above its critical speed "
-                           f"{np.sqrt(-wheelbase / k) * 3.6:.4g} km/h", "vehicle",
-                           "check cg_to_front_axle_m and the cornering stiffnesses")
+        raise VehicleError(
+            f"the vehicle oversteers (K = {k:.4g} rad/(m/s^2)) and has no steady "
+            f"state at {u * 3.6:.4g} km/h, above its critical speed "
+            f"{np.sqrt(-wheelbase / k) * 3.6:.4g} km/h",
+            "vehicle",
+            "check cg_to_front_axle_m and the cornering stiffnesses",
+        )
     ay_delta = u**2 / denom
     g = vehicle.steering_gain
     front_per_ay = m * vehicle.cg_to_rear_axle_m / wheelbase
     return SteadyState(
-        speed_m_s=u, understeer_gradient_rad_per_m_s2=k,
+        speed_m_s=u,
+        understeer_gradient_rad_per_m_s2=k,
         characteristic_speed_m_s=float(np.sqrt(wheelbase / k)) if k > 0 else float("inf"),
         lat_accel_per_road_wheel_angle_m_s2_per_rad=ay_delta,
         yaw_rate_per_road_wheel_angle_per_s=u / denom,
         lat_accel_per_handwheel_angle_m_s2_per_rad=g * ay_delta,
         front_force_per_lat_accel_kg=front_per_ay,
         rear_force_per_lat_accel_kg=m * vehicle.cg_to_front_axle_m / wheelbase,
-        aligning_torque_per_handwheel_angle_nm_per_rad=g * vehicle.trail_m * front_per_ay
-        * g * ay_delta,
+        aligning_torque_per_handwheel_angle_nm_per_rad=g
+        * vehicle.trail_m
+        * front_per_ay
+        * g
+        * ay_delta,
     )
 
 
@@ -312,8 +355,9 @@ def first_order_hold(vehicle: VehicleParams, speed_m_s: float, dt_s: float) -> F
     m[:2, 2] = ss.steer_column * dt_s
     m[2, 3] = 1.0
     e = expm(m)
-    return FirstOrderHold(dt_s=float(dt_s), phi=e[:2, :2].copy(), gamma0=e[:2, 2] - e[:2, 3],
-                          gamma1=e[:2, 3].copy())
+    return FirstOrderHold(
+        dt_s=float(dt_s), phi=e[:2, :2].copy(), gamma0=e[:2, 2] - e[:2, 3], gamma1=e[:2, 3].copy()
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -359,37 +403,58 @@ class BicycleResponse:
 
     def to_trace(self, name: str = "open-loop", source: str | None = None) -> Trace:
         """The run as a demand :class:`~sbwopt.trace.Trace` with the vehicle channels."""
-        return Trace.from_arrays(self.time_s, self.steer_angle_rad, self.torque.driver_nm,
-                                 self.steer_rate_rad_s,
-                                 speed_m_s=np.full(len(self.time_s), self.speed_m_s),
-                                 lat_accel_m_s2=self.lat_accel_m_s2,
-                                 yaw_rate_rad_s=self.yaw_rate_rad_s, name=name, source=source)
+        return Trace.from_arrays(
+            self.time_s,
+            self.steer_angle_rad,
+            self.torque.driver_nm,
+            self.steer_rate_rad_s,
+            speed_m_s=np.full(len(self.time_s), self.speed_m_s),
+            lat_accel_m_s2=self.lat_accel_m_s2,
+            yaw_rate_rad_s=self.yaw_rate_rad_s,
+            name=name,
+            source=source,
+        )
 
 
 def _check_input(time_s, steer_angle_rad) -> tuple[np.ndarray, np.ndarray, float]:
     t = np.asarray(time_s, dtype=float)
     theta = np.asarray(steer_angle_rad, dtype=float)
     if t.ndim != 1 or theta.ndim != 1 or len(t) != len(theta):
-        raise UsageError(f"time_s and steer_angle_rad must be 1-D of equal length, got shapes "
-                         f"{t.shape} and {theta.shape}", "simulate_open_loop")
+        raise UsageError(
+            f"time_s and steer_angle_rad must be 1-D of equal length, got shapes "
+            f"{t.shape} and {theta.shape}",
+            "simulate_open_loop",
+        )
     if len(t) < 3:
-        raise UsageError(f"an open-loop run needs at least 3 samples, got {len(t)}",
-                         "simulate_open_loop", "give a longer input")
+        raise UsageError(
+            f"an open-loop run needs at least 3 samples, got {len(t)}",
+            "simulate_open_loop",
+            "give a longer input",
+        )
     if len(t) > MAX_RUN_SAMPLES:
-        raise UsageError(f"an open-loop run takes at most {MAX_RUN_SAMPLES} samples, got "
-                         f"{len(t)}", "simulate_open_loop", "give a shorter input")
+        raise UsageError(
+            f"an open-loop run takes at most {MAX_RUN_SAMPLES} samples, got {len(t)}",
+            "simulate_open_loop",
+            "give a shorter input",
+        )
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(theta))):
         raise UsageError("time_s and steer_angle_rad must be finite", "simulate_open_loop")
     peak = float(np.max(np.abs(theta)))
     if peak > MAX_STEER_ANGLE_RAD:
-        raise UsageError(f"steer_angle_rad reaches {peak:.4g} rad ({np.rad2deg(peak):.4g} deg), "
-                         f"beyond the {MAX_STEER_ANGLE_RAD:.4g} rad (3 turns) of a handwheel",
-                         "simulate_open_loop", "check the angle's unit (rad or deg)")
+        raise UsageError(
+            f"steer_angle_rad reaches {peak:.4g} rad ({np.rad2deg(peak):.4g} deg), "
+            f"beyond the {MAX_STEER_ANGLE_RAD:.4g} rad (3 turns) of a handwheel",
+            "simulate_open_loop",
+            "check the angle's unit (rad or deg)",
+        )
     d = np.diff(t)
     dt = (t[-1] - t[0]) / (len(t) - 1)
     if np.any(d <= 0.0) or np.any(np.abs(d - dt) > _UNIFORM_RTOL * dt):
-        raise UsageError("time_s must increase with a uniform step", "simulate_open_loop",
-                         "resample the input onto a uniform time grid")
+        raise UsageError(
+            "time_s must increase with a uniform step",
+            "simulate_open_loop",
+            "resample the input onto a uniform time grid",
+        )
     return t, theta, float(dt)
 
 
@@ -442,15 +507,31 @@ def respond(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float) -
     omega_dot = derive_rate(t, omega)
     torque = handwheel_torque(vehicle, u, omega, omega_dot, f_yf, steer_angle_rad=theta)
     return BicycleResponse(
-        time_s=t, steer_angle_rad=theta, steer_rate_rad_s=omega, steer_accel_rad_s2=omega_dot,
-        speed_m_s=u, lateral_momentum_kg_m_s=p_v, yaw_momentum_kg_m2_s=p_j,
-        lateral_velocity_m_s=p_v / vehicle.mass_kg, yaw_rate_rad_s=p_j / vehicle.yaw_inertia_kg_m2,
-        front_force_n=f_yf, rear_force_n=f_yr, lat_accel_m_s2=(f_yf + f_yr) / vehicle.mass_kg,
-        torque=torque)
+        time_s=t,
+        steer_angle_rad=theta,
+        steer_rate_rad_s=omega,
+        steer_accel_rad_s2=omega_dot,
+        speed_m_s=u,
+        lateral_momentum_kg_m_s=p_v,
+        yaw_momentum_kg_m2_s=p_j,
+        lateral_velocity_m_s=p_v / vehicle.mass_kg,
+        yaw_rate_rad_s=p_j / vehicle.yaw_inertia_kg_m2,
+        front_force_n=f_yf,
+        rear_force_n=f_yr,
+        lat_accel_m_s2=(f_yf + f_yr) / vehicle.mass_kg,
+        torque=torque,
+    )
 
 
-def simulate_open_loop(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float, *,
-                       name: str = "open-loop", source: str | None = None) -> Trace:
+def simulate_open_loop(
+    vehicle: VehicleParams,
+    time_s,
+    steer_angle_rad,
+    speed_m_s: float,
+    *,
+    name: str = "open-loop",
+    source: str | None = None,
+) -> Trace:
     """Open-loop run of the reference model, as a demand trace.
 
     Parameters
@@ -472,5 +553,4 @@ def simulate_open_loop(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_
         With ``speed_m_s``, ``lat_accel_m_s2`` and ``yaw_rate_rad_s``.  See
         :func:`respond` for the channels behind it.
     """
-    return respond(vehicle, time_s, steer_angle_rad, speed_m_s).to_trace(name=name,
-                                                                         source=source)
+    return respond(vehicle, time_s, steer_angle_rad, speed_m_s).to_trace(name=name, source=source)

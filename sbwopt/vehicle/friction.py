@@ -84,17 +84,18 @@ class SteeringFriction(StrictModel):
 
     def column_torque_nm(self, steer_angle_rad: np.ndarray) -> np.ndarray:
         """Column friction torque along a handwheel-angle path, N·m (starts relaxed)."""
-        return dahl_torque(steer_angle_rad, self.column_friction_nm,
-                           self.column_stiffness_nm_per_rad)
+        return dahl_torque(
+            steer_angle_rad, self.column_friction_nm, self.column_stiffness_nm_per_rad
+        )
 
     def rack_torque_nm(self, steer_angle_rad: np.ndarray) -> np.ndarray:
         """Rack friction torque at the handwheel along a handwheel-angle path, N·m."""
-        return dahl_torque(steer_angle_rad, self.rack_friction_nm,
-                           self.rack_stiffness_nm_per_rad)
+        return dahl_torque(steer_angle_rad, self.rack_friction_nm, self.rack_stiffness_nm_per_rad)
 
 
-def dahl_torque(angle_rad: np.ndarray, friction_nm: float, stiffness_nm_per_rad: float,
-                initial_nm: float = 0.0) -> np.ndarray:
+def dahl_torque(
+    angle_rad: np.ndarray, friction_nm: float, stiffness_nm_per_rad: float, initial_nm: float = 0.0
+) -> np.ndarray:
     """Dahl friction torque along an angle path, integrated exactly between samples.
 
     Each sample applies ``F = s·F_c − (s·F_c − F_prev)·exp(−σ·|Δθ|/F_c)`` with
@@ -131,10 +132,13 @@ def dahl_torque(angle_rad: np.ndarray, friction_nm: float, stiffness_nm_per_rad:
     f_c, sigma, f_0 = float(friction_nm), float(stiffness_nm_per_rad), float(initial_nm)
     if theta.ndim != 1 or not np.all(np.isfinite(theta)):
         raise ValueError("angle_rad must be a finite 1-D array")
-    if not (np.isfinite(f_c) and f_c >= 0.0 and np.isfinite(sigma) and sigma > 0.0
-            and np.isfinite(f_0)):
-        raise ValueError(f"friction_nm must be >= 0 and stiffness_nm_per_rad > 0, finite; got "
-                         f"{f_c:g} and {sigma:g}")
+    if not (
+        np.isfinite(f_c) and f_c >= 0.0 and np.isfinite(sigma) and sigma > 0.0 and np.isfinite(f_0)
+    ):
+        raise ValueError(
+            f"friction_nm must be >= 0 and stiffness_nm_per_rad > 0, finite; got "
+            f"{f_c:g} and {sigma:g}"
+        )
     out = np.empty_like(theta)
     if theta.size == 0:
         return out
@@ -147,7 +151,7 @@ def dahl_torque(angle_rad: np.ndarray, friction_nm: float, stiffness_nm_per_rad:
     # prefix scan (log2(n) vectorised passes) gives every F_k = A_k·F_0 + B_k.  Products
     # of a_k ≤ 1 only underflow to 0 (full saturation), never overflow.
     a = np.exp(-decay)
-    b = np.sign(step) * f_c * -np.expm1(-decay)        # s·F_c·(1 − a_k), exact for small steps
+    b = np.sign(step) * f_c * -np.expm1(-decay)  # s·F_c·(1 − a_k), exact for small steps
     shift = 1
     while shift < a.size:
         b[shift:] = a[shift:] * b[:-shift] + b[shift:]
@@ -163,8 +167,9 @@ def dahl_torque(angle_rad: np.ndarray, friction_nm: float, stiffness_nm_per_rad:
     return np.clip(out, -bound, bound, out=out)
 
 
-def dahl_loop_width_nm(friction_nm: float, stiffness_nm_per_rad: float,
-                       amplitude_rad: float) -> float:
+def dahl_loop_width_nm(
+    friction_nm: float, stiffness_nm_per_rad: float, amplitude_rad: float
+) -> float:
     """Width of the steady Dahl loop at θ = 0 for a symmetric cycle of ±A, N·m.
 
     ``2·F_c·(1 − sech(σ·A/F_c))``: the up branch from the turning force
@@ -175,8 +180,9 @@ def dahl_loop_width_nm(friction_nm: float, stiffness_nm_per_rad: float,
     return 2.0 * friction_nm * (1.0 - 1.0 / np.cosh(x))
 
 
-def dahl_cycle_energy_j(friction_nm: float, stiffness_nm_per_rad: float,
-                        amplitude_rad: float) -> float:
+def dahl_cycle_energy_j(
+    friction_nm: float, stiffness_nm_per_rad: float, amplitude_rad: float
+) -> float:
     """Energy a steady Dahl friction dissipates per symmetric cycle of ±A, J.
 
     ``∮F dθ = 4·F_c·A − 4·F_c²·tanh(σA/F_c)/σ``, which tends to 4·F_c·A for

@@ -25,8 +25,14 @@ from ._fields import CrossCheckError, convert_quantity, unit_of_key
 from .assist import HydraulicAssist
 from .friction import SteeringFriction
 
-__all__ = ["VehicleParams", "load_vehicle", "default_vehicle", "KPH", "kph_to_m_s",
-           "WHEELBASE_TOL_M"]
+__all__ = [
+    "VehicleParams",
+    "load_vehicle",
+    "default_vehicle",
+    "KPH",
+    "kph_to_m_s",
+    "WHEELBASE_TOL_M",
+]
 
 #: one km/h in m/s
 KPH = 1.0 / 3.6
@@ -102,7 +108,9 @@ class VehicleParams(StrictModel):
     steering_ratio: Annotated[float, Field(ge=1.0, le=100.0, allow_inf_nan=False)] = 16.0
     width_m: _Positive = 1.694
     steering_damping_low_nm_s_per_rad: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 375.0
-    steering_damping_high_nm_s_per_rad: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 500.0
+    steering_damping_high_nm_s_per_rad: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = (
+        500.0
+    )
     steering_damping_low_speed_m_s: _Positive = kph_to_m_s(64.0)
     steering_damping_high_speed_m_s: _Positive = kph_to_m_s(97.0)
     assist: HydraulicAssist = HydraulicAssist()
@@ -123,17 +131,22 @@ class VehicleParams(StrictModel):
                 f"cg_to_front_axle_m + cg_to_rear_axle_m = {a:g} + {b:g} = {a + b:g} m must equal "
                 f"wheelbase_m = {wheelbase:g} m within {WHEELBASE_TOL_M:g} m",
                 ("cg_to_front_axle_m", "cg_to_rear_axle_m", "wheelbase_m"),
-                "change one of the three so they add up")
+                "change one of the three so they add up",
+            )
         lo, hi = self.steering_damping_low_speed_m_s, self.steering_damping_high_speed_m_s
         if not lo < hi:
             raise CrossCheckError(
                 f"steering_damping_low_speed_m_s = {lo:g} m/s must be below "
                 f"steering_damping_high_speed_m_s = {hi:g} m/s",
                 ("steering_damping_low_speed_m_s", "steering_damping_high_speed_m_s"),
-                "swap the two speeds")
+                "swap the two speeds",
+            )
         if self.width_m > 5.0:
-            raise CrossCheckError(f"width_m = {self.width_m:g} m is not a car width", ("width_m",),
-                                  "give the width in metres, or as a string like '66.7 in'")
+            raise CrossCheckError(
+                f"width_m = {self.width_m:g} m is not a car width",
+                ("width_m",),
+                "give the width in metres, or as a string like '66.7 in'",
+            )
         return self
 
     # ------------------------------------------------------------- derived
@@ -146,9 +159,10 @@ class VehicleParams(StrictModel):
     def understeer_gradient_rad_per_m_s2(self) -> float:
         """K = (m/L)·(b/C_f − a/C_r), rad of road-wheel angle per m/s² (Gillespie)."""
         m, wheelbase = self.mass_kg, self.wheelbase_m
-        return (m / wheelbase) * (self.cg_to_rear_axle_m / self.cornering_stiffness_front_n_per_rad
-                                  - self.cg_to_front_axle_m
-                                  / self.cornering_stiffness_rear_n_per_rad)
+        return (m / wheelbase) * (
+            self.cg_to_rear_axle_m / self.cornering_stiffness_front_n_per_rad
+            - self.cg_to_front_axle_m / self.cornering_stiffness_rear_n_per_rad
+        )
 
     def steering_damping_nm_s_per_rad(self, speed_m_s: float) -> float:
         """Road-wheel steering damping b_s at a speed, N·m·s/rad.
@@ -161,7 +175,10 @@ class VehicleParams(StrictModel):
             Forward speed, m/s.
         """
         lo, hi = self.steering_damping_low_speed_m_s, self.steering_damping_high_speed_m_s
-        b_lo, b_hi = self.steering_damping_low_nm_s_per_rad, self.steering_damping_high_nm_s_per_rad
+        b_lo, b_hi = (
+            self.steering_damping_low_nm_s_per_rad,
+            self.steering_damping_high_nm_s_per_rad,
+        )
         if speed_m_s <= lo:
             return b_lo
         if speed_m_s >= hi:
@@ -216,7 +233,7 @@ def _validation_to_vehicle_error(exc: ValidationError, path: Path | str) -> Vehi
     where = f"{path}: {key}" if key else str(path)
     what = describe_validation_error(exc)
     if key and what.startswith(f"{key}: "):
-        what = what[len(key) + 2:]
+        what = what[len(key) + 2 :]
     unit = unit_of_key(str(loc[-1])) if loc else None
     if err.get("type") == "value_error" and unit:
         fix = f"give a number in {unit} or a quantity string such as '1.5 {unit}'"
@@ -228,10 +245,15 @@ def _validation_to_vehicle_error(exc: ValidationError, path: Path | str) -> Vehi
 
 
 #: the option mappings of a vehicle file: key, schema, an example and a hint for messages
-_SECTIONS = (("assist", HydraulicAssist, "assist: {enabled: true}", "see docs/model.md"),
-             ("friction", SteeringFriction, "friction: {column_friction_nm: 0.5}",
-              "friction is on when column_friction_nm or rack_friction_nm is above 0; "
-              "see docs/model.md"))
+_SECTIONS = (
+    ("assist", HydraulicAssist, "assist: {enabled: true}", "see docs/model.md"),
+    (
+        "friction",
+        SteeringFriction,
+        "friction: {column_friction_nm: 0.5}",
+        "friction is on when column_friction_nm or rack_friction_nm is above 0; see docs/model.md",
+    ),
+)
 
 
 def load_vehicle(path: str | Path | None = None) -> VehicleParams:
@@ -266,25 +288,35 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise VehicleError(f"a vehicle file must be a mapping of keys to values, got "
-                           f"{type(data).__name__}", str(path),
-                           "write one 'key: value' per line, e.g. 'mass_kg: 1270'")
+        raise VehicleError(
+            f"a vehicle file must be a mapping of keys to values, got {type(data).__name__}",
+            str(path),
+            "write one 'key: value' per line, e.g. 'mass_kg: 1270'",
+        )
     known = set(VehicleParams.model_fields)
     for key in data:
         if key not in known:
-            raise VehicleError(f"unknown key {excerpt(key)}", f"{path}: {shorten(key)}",
-                               "remove it or check its spelling; keys carry their unit, "
-                               "e.g. mass_kg, wheelbase_m")
+            raise VehicleError(
+                f"unknown key {excerpt(key)}",
+                f"{path}: {shorten(key)}",
+                "remove it or check its spelling; keys carry their unit, "
+                "e.g. mass_kg, wheelbase_m",
+            )
     for section, schema, example, hint in _SECTIONS:
         sub = data.get(section)
         if sub is not None and not isinstance(sub, dict):
-            raise VehicleError(f"{section} must be a mapping of keys to values, got "
-                               f"{excerpt(sub)}", f"{path}: {section}", f"write e.g. '{example}'")
+            raise VehicleError(
+                f"{section} must be a mapping of keys to values, got {excerpt(sub)}",
+                f"{path}: {section}",
+                f"write e.g. '{example}'",
+            )
         for key in sub or ():
             if key not in schema.model_fields:
-                raise VehicleError(f"unknown key {excerpt(key)}",
-                                   f"{path}: {section}.{shorten(key)}",
-                                   f"remove it or check its spelling; {hint}")
+                raise VehicleError(
+                    f"unknown key {excerpt(key)}",
+                    f"{path}: {section}.{shorten(key)}",
+                    f"remove it or check its spelling; {hint}",
+                )
     try:
         return VehicleParams(**data)
     except ValidationError as exc:

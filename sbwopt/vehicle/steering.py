@@ -72,9 +72,14 @@ class TorqueBreakdown:
     driver_nm: np.ndarray
 
 
-def handwheel_torque(vehicle: VehicleParams, speed_m_s: float, steer_rate_rad_s: np.ndarray,
-                     steer_accel_rad_s2: np.ndarray, front_force_n: np.ndarray,
-                     steer_angle_rad: np.ndarray | None = None) -> TorqueBreakdown:
+def handwheel_torque(
+    vehicle: VehicleParams,
+    speed_m_s: float,
+    steer_rate_rad_s: np.ndarray,
+    steer_accel_rad_s2: np.ndarray,
+    front_force_n: np.ndarray,
+    steer_angle_rad: np.ndarray | None = None,
+) -> TorqueBreakdown:
     """Handwheel torque from the handwheel motion and the front axle force (eq. 11).
 
     Parameters
@@ -137,20 +142,31 @@ def handwheel_torque(vehicle: VehicleParams, speed_m_s: float, steer_rate_rad_s:
             driver = driver + rack
     if friction.enabled:
         driver = driver + column
-    return TorqueBreakdown(handwheel_inertia_nm=handwheel_inertia,
-                           road_wheel_inertia_nm=road_wheel_inertia, damping_nm=damping,
-                           aligning_nm=aligning, column_friction_nm=column,
-                           rack_friction_nm=rack, load_nm=load, assist_nm=assist,
-                           driver_nm=driver)
+    return TorqueBreakdown(
+        handwheel_inertia_nm=handwheel_inertia,
+        road_wheel_inertia_nm=road_wheel_inertia,
+        damping_nm=damping,
+        aligning_nm=aligning,
+        column_friction_nm=column,
+        rack_friction_nm=rack,
+        load_nm=load,
+        assist_nm=assist,
+        driver_nm=driver,
+    )
 
 
 def _friction_path(steer_angle_rad, shape: tuple[int, ...]) -> np.ndarray:
     if steer_angle_rad is None:
-        raise UsageError("the steering friction follows the handwheel angle: steer_angle_rad "
-                         "is required when vehicle.friction is on", "handwheel_torque",
-                         "pass the angle the rate was derived from")
+        raise UsageError(
+            "the steering friction follows the handwheel angle: steer_angle_rad "
+            "is required when vehicle.friction is on",
+            "handwheel_torque",
+            "pass the angle the rate was derived from",
+        )
     theta = np.asarray(steer_angle_rad, dtype=float)
     if theta.shape != shape or theta.ndim != 1:
-        raise UsageError(f"steer_angle_rad must be 1-D with the rate's shape {shape}, got "
-                         f"{theta.shape}", "handwheel_torque")
+        raise UsageError(
+            f"steer_angle_rad must be 1-D with the rate's shape {shape}, got {theta.shape}",
+            "handwheel_torque",
+        )
     return theta
