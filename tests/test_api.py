@@ -34,6 +34,7 @@ def _python_blocks(text: str) -> list[str]:
     return re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
 
 
+@pytest.mark.slow
 def test_the_api_example_runs(monkeypatch, capsys):
     blocks = _python_blocks((ROOT / "docs/api.md").read_text(encoding="utf-8"))
     assert len(blocks) >= 4
@@ -88,6 +89,7 @@ def thesis_search():
     return sbwopt.run_search(sbwopt.load_study(ROOT / "studies/thesis.yaml"), workers=1)
 
 
+@pytest.mark.slow
 def test_run_search_equals_what_the_cli_writes(thesis_search, tmp_path, capsys):
     assert (
         main(
@@ -111,6 +113,7 @@ def test_run_search_equals_what_the_cli_writes(thesis_search, tmp_path, capsys):
     assert cli_summary["counts"] == thesis_search.summary["counts"]
 
 
+@pytest.mark.slow
 def test_front_is_the_pareto_rows_and_non_dominated(thesis_search):
     df, front = thesis_search.designs, thesis_search.front
     assert list(front.index) == list(np.flatnonzero(df["pareto"].to_numpy(bool)))
@@ -133,6 +136,7 @@ def test_front_is_the_pareto_rows_and_non_dominated(thesis_search):
         assert np.any(np.all(fv <= p + tol, axis=1) & np.any(fv < p - tol, axis=1))
 
 
+@pytest.mark.slow
 def test_write_produces_files_that_read_back_equal(thesis_search, tmp_path):
     default = thesis_search.summary["chosen_design"]
     pick = next(d for d in thesis_search.front["design_id"] if d != default)
@@ -157,6 +161,7 @@ def test_write_produces_files_that_read_back_equal(thesis_search, tmp_path):
     assert {re.sub(r"<[^>]+>", "", t) for t in tagged} == {pick}
 
 
+@pytest.mark.slow
 def test_run_search_without_a_journal_writes_nothing(tmp_path):
     (tmp_path / "p").mkdir()
     t = np.arange(200) * 0.01
@@ -189,6 +194,7 @@ def test_run_search_without_a_journal_writes_nothing(tmp_path):
         )
 
 
+@pytest.mark.slow
 def test_a_journal_folder_makes_the_search_resumable(thesis_search, tmp_path):
     study = thesis_search.study
     first = sbwopt.run_search(study, journal=tmp_path / "j")
@@ -301,6 +307,7 @@ FLAGS = ("--pi-max", "--workers", "--design", "--strategy", "--spring", "--sched
         (lambda d, tr, st: sbwopt.Design.from_catalog(sbwopt.load_catalogs(CATALOG)), "design"),
     ],
 )
+@pytest.mark.slow
 def test_library_errors_name_parameters_not_flags(call, name, thesis_parts, thesis_search):
     trace, catalog = thesis_parts
     d = sbwopt.Design.from_catalog(catalog, spring="spring-0.102", motor="BN34-35EN-01LH")
@@ -311,6 +318,7 @@ def test_library_errors_name_parameters_not_flags(call, name, thesis_parts, thes
     assert "\n" not in msg and not any(flag in msg for flag in FLAGS)
 
 
+@pytest.mark.slow
 def test_write_names_design_id_and_keeps_the_cli_flag_for_the_cli(
     thesis_search, tmp_path, guarded_cli
 ):
@@ -334,6 +342,7 @@ def test_write_names_design_id_and_keeps_the_cli_flag_for_the_cli(
     res.assert_one_line_error("--design: design 'nope' is not in the study's design space")
 
 
+@pytest.mark.slow
 def test_write_refuses_a_folder_among_the_inputs(thesis_search):
     with pytest.raises(sbwopt.SbwoptError, match="outputs may not overlap"):
         thesis_search.write(ROOT / "problems/thesis")

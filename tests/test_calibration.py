@@ -180,6 +180,7 @@ def test_parameter_ranges_are_physical():
         )
 
 
+@pytest.mark.slow
 def test_a_tiny_calibration_is_deterministic(catalog):
     runs = DrivenRuns((THESIS_RUNS[0], THESIS_RUNS[4], THESIS_RUNS[8]))
     a = calibrate(catalog, max_evaluations=3, runs=runs)
@@ -191,6 +192,7 @@ def test_a_tiny_calibration_is_deterministic(catalog):
         assert p.low <= a.values[p.name] <= p.high
 
 
+@pytest.mark.slow
 def test_calibrate_command_smoke(guarded_cli, root, tmp_path, monkeypatch, capsys):
     from sbwopt.cli import main
     from sbwopt.vehicle import load_vehicle

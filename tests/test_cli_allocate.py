@@ -231,6 +231,7 @@ def test_allocate_method_needs_optimal(capsys, trace_csv):
     assert code == 2 and "--method applies to the optimal strategy only" in err
 
 
+@pytest.mark.slow
 def test_thesis_tables_compare(capsys, root, monkeypatch):
     monkeypatch.chdir(root)
     code, out, _ = run(capsys, "thesis-tables", "--strategy", "compare", "--pi-max", "1e-3")

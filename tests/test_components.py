@@ -496,6 +496,7 @@ def pwl_brakes(draw) -> MRBrake:
     brake=pwl_brakes(),
     u=st.lists(st.floats(min_value=0.0, max_value=1.0), min_size=1, max_size=30),
 )
+@pytest.mark.slow
 def test_pwl_maps_are_monotone_inverses(brake, u):
     u = np.sort(np.asarray(u))
     drag, tb = brake.drag_torque_nm, brake.max_torque_nm

@@ -153,6 +153,7 @@ def designs(draw, parts):
 
 @settings(max_examples=150, deadline=None)
 @given(data=st.data())
+@pytest.mark.slow
 def test_properties_exact_where_no_limit_binds_and_passive_brake(simple_parts, data):
     tr = data.draw(traces())
     design = data.draw(designs(simple_parts))

@@ -102,6 +102,7 @@ def test_full_disk_for_thesis_tables(guarded_cli, tmp_path, full_disk):
     _no_temp_files(tmp_path)
 
 
+@pytest.mark.slow
 def test_problems_out_naming_a_file(guarded_cli, tmp_path):
     blocker = tmp_path / "problems.txt"
     blocker.write_text(OLD)
@@ -110,6 +111,7 @@ def test_problems_out_naming_a_file(guarded_cli, tmp_path):
     assert blocker.read_text() == OLD
 
 
+@pytest.mark.slow
 def test_problems_out_on_a_full_disk(guarded_cli, tmp_path, full_disk):
     res = guarded_cli(["problems", "thesis", "--out", tmp_path / "p"], limit_s=30.0)
     res.assert_one_line_error("No space left on device")

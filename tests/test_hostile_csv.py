@@ -432,6 +432,7 @@ _GARBLE = st.one_of(_CHARS, _ROWS)
     body=_GARBLE,
     tail=st.binary(max_size=20),
 )
+@pytest.mark.slow
 def test_garbled_trace_is_a_trace_error_or_a_sane_trace(tmp_path_factory, head, body, tail):
     path = tmp_path_factory.mktemp("garble") / "g.csv"
     path.write_bytes((head + body).encode("utf-8") + tail)
@@ -447,6 +448,7 @@ def test_garbled_trace_is_a_trace_error_or_a_sane_trace(tmp_path_factory, head, 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(body=_GARBLE, tail=st.binary(max_size=20))
+@pytest.mark.slow
 def test_garbled_catalogue_is_a_catalogue_error_or_loads(tmp_path_factory, body, tail):
     path = tmp_path_factory.mktemp("garble") / "g_motors.csv"
     path.write_bytes((MOTOR_HEADER + "\n" + body).encode("utf-8") + tail)
@@ -485,6 +487,7 @@ def padded_trace(draw):
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case=padded_trace(), data=st.data())
+@pytest.mark.slow
 def test_padding_keeps_values_and_physical_lines(tmp_path_factory, case, data):
     text, lines, angle, rate, torque = case
     path = tmp_path_factory.mktemp("pad") / "p.csv"

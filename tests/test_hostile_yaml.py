@@ -140,6 +140,7 @@ def test_deep_nesting_is_one_line_not_a_recursion_error(
     assert f"line {line_no}:" in line
 
 
+@pytest.mark.slow
 def test_too_many_nodes_are_refused(guarded_cli, tmp_path):
     # one loader: the limit is the shared loader's, and building 50 000 nodes takes a while
     refuse(
@@ -464,6 +465,7 @@ _YAML_PIECES = st.sampled_from(
 
 @settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(_YAML_PIECES, max_size=40).map("".join))
+@pytest.mark.slow
 def test_any_yaml_text_loads_or_is_one_input_error(text):
     from sbwopt._yaml import parse_yaml
     from sbwopt.errors import InputFileError

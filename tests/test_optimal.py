@@ -232,6 +232,7 @@ def test_every_constraint_holds_sample_by_sample(tr, design, frac):
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(tr=demand(), design=designs, slack=st.floats(1.0, 3.0))
+@pytest.mark.slow
 def test_never_worse_than_the_heuristic(tr, design, slack):
     h = allocate_heuristic(design, tr)
     assume(h.feasible)
@@ -250,6 +251,7 @@ def test_never_worse_than_the_heuristic(tr, design, slack):
     ),
     frac=st.floats(0.02, 0.9),
 )
+@pytest.mark.slow
 def test_fast_path_equals_casadi(tr, design, frac):
     # both exact on a convex current map: energies agree and the same constraints bind
     fast0 = allocate_optimal(design, tr, 0.0, method="fast")
@@ -269,6 +271,7 @@ def test_fast_path_equals_casadi(tr, design, frac):
         assert at_peak_f.sum() == at_peak_n.sum()
 
 
+@pytest.mark.slow
 def test_fast_path_on_the_thesis_lord_curve_is_no_worse_than_casadi(root):
     from sbwopt.catalog import load_catalogs
     from sbwopt.trace import load_trace
@@ -303,6 +306,7 @@ def _rms_motor(limit_nm: float) -> Motor:
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(tr=demand(n_max=40), frac=st.floats(0.05, 0.9), tight=st.floats(0.6, 0.99))
+@pytest.mark.slow
 def test_fast_path_with_an_rms_limit_equals_casadi(tr, frac, tight):
     # the RMS limit set below what the unlimited optimum uses, so that it binds
     top = float(np.mean(tr.torque_nm**2))

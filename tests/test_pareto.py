@@ -46,6 +46,7 @@ def tables(draw, max_rows: int = 40):
 
 @settings(max_examples=200, deadline=None)
 @given(tables(), st.randoms(use_true_random=False))
+@pytest.mark.slow
 def test_front_is_exact_and_order_independent(table, rnd):
     values, feasible = table
     mask = non_dominated(values, feasible)
@@ -208,6 +209,7 @@ def test_points_outside_the_reference_add_nothing():
         )
     )
 )
+@pytest.mark.slow
 def test_hypervolume_matches_inclusion_exclusion(case):
     points, ref = case
     expected = inclusion_exclusion(points, ref)
@@ -228,6 +230,7 @@ def test_hypervolume_matches_inclusion_exclusion(case):
         )
     )
 )
+@pytest.mark.slow
 def test_hypervolume_is_monotone(case):
     points, extra = case
     ref = np.full(points.shape[1], 1.5)

@@ -118,6 +118,7 @@ _ALPHABET = st.sampled_from(list("0123456789eE+-.*/^() %_kgmNAsJW") + ["**", "de
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(_ALPHABET, max_size=30).map("".join) | st.text(max_size=40))
+@pytest.mark.slow
 def test_any_text_is_a_number_or_one_input_error(text):
     with hang_guard():
         try:
@@ -158,6 +159,7 @@ _UNITS = [
     st.sampled_from(_UNITS),
     st.sampled_from(["", " ", "  "]),
 )
+@pytest.mark.slow
 def test_well_formed_quantities_convert_as_pint_does(number, units, space):
     unit, target = units
     expected = registry().Quantity(number, unit).to(target).magnitude

@@ -183,6 +183,7 @@ def full(tmp_path_factory, study):
     return out, files, summary, df
 
 
+@pytest.mark.slow
 def test_files_written(full):
     out, files, _, _ = full
     assert files.html == out / "report.html"
@@ -197,6 +198,7 @@ def test_files_written(full):
         assert p.is_file() and p.parent == out
 
 
+@pytest.mark.slow
 def test_pngs_are_valid_and_readable(full):
     import matplotlib.image as mpimg
 
@@ -210,6 +212,7 @@ def test_pngs_are_valid_and_readable(full):
         assert img.std() > 0.01  # not a blank canvas
 
 
+@pytest.mark.slow
 def test_html_is_self_contained(full):
     _, files, _, _ = full
     text = files.html.read_text(encoding="utf-8")
@@ -223,6 +226,7 @@ def test_html_is_self_contained(full):
     assert embedded == {p.read_bytes() for p in files.pngs}
 
 
+@pytest.mark.slow
 def test_html_content(full):
     _, files, summary, df = full
     text = files.html.read_text(encoding="utf-8")
@@ -238,6 +242,7 @@ def test_html_content(full):
     assert "ε" in text and "dominated" in text
 
 
+@pytest.mark.slow
 def test_html_escapes_data(full):
     _, files, _, _ = full
     text = files.html.read_text(encoding="utf-8")
@@ -245,6 +250,7 @@ def test_html_escapes_data(full):
     assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in text
 
 
+@pytest.mark.slow
 def test_no_temporary_files_left(full):
     out, files, _, _ = full
     names = sorted(p.name for p in out.iterdir())
@@ -261,6 +267,7 @@ def test_no_temporary_files_left(full):
         ["cost_usd", "mass_kg", "energy_j", "pi_nm2", "peak_motor_torque_nm"],
     ],
 )
+@pytest.mark.slow
 def test_objective_counts(tmp_path, study, objectives):
     files, summary, _ = _report(tmp_path, study, objectives, chosen=False, max_front_rows=3)
     _png_size(files.pareto_pairs.read_bytes())
@@ -278,6 +285,7 @@ def test_objective_counts(tmp_path, study, objectives):
         assert "Only the first" not in text
 
 
+@pytest.mark.slow
 def test_no_thesis_designs_and_stale_figures(tmp_path, study):
     for name in ("torque_time.png", "torque_rate.png"):  # left by an earlier run
         (tmp_path / name).write_bytes(PNG_MAGIC)
@@ -290,6 +298,7 @@ def test_no_thesis_designs_and_stale_figures(tmp_path, study):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in files.paths)
 
 
+@pytest.mark.slow
 def test_missing_objective_column(tmp_path, study):
     df, _ = study
     with pytest.raises(ValueError, match="no_such_metric"):
@@ -346,6 +355,7 @@ def test_report_filenames_match_fields():
     assert set(REPORT_FILENAMES) == {f for f in ReportFiles.__dataclass_fields__}
 
 
+@pytest.mark.slow
 def test_no_feasible_design(tmp_path, study):
     df, _ = study
     df = df.assign(feasible=False, pareto=False)

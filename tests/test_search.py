@@ -131,6 +131,7 @@ def test_journal_ignores_a_cut_line(tmp_path):
         assert j3.done("g2")
 
 
+@pytest.mark.slow
 def test_local_processes_and_dask_equal_inline(hand_study, tmp_path):
     distributed = pytest.importorskip("distributed")
     study = load_study(hand_study)
@@ -175,6 +176,7 @@ def test_pareto_cli(hand_study, tmp_path, capsys):
     assert "--workers must be >= 1" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_thesis_study_places_the_thesis_designs(root, tmp_path):
     res = run_study(
         load_study(root / "studies/thesis.yaml"), out_dir=tmp_path / "t", workers=1, report=False
@@ -195,6 +197,7 @@ def test_thesis_study_places_the_thesis_designs(root, tmp_path):
         assert d["on_front"] or d["dominated_by"] or d["epsilon_to_front"] > 0
 
 
+@pytest.mark.slow
 def test_optuna_search_resumes_and_compares_with_the_exact_front(hand_study, tmp_path):
     pytest.importorskip("optuna")
     hand_study.write_text(
@@ -217,6 +220,7 @@ def test_optuna_search_resumes_and_compares_with_the_exact_front(hand_study, tmp
     assert again.summary["search"]["designs_evaluated_this_run"] == 0
 
 
+@pytest.mark.slow
 def test_a_real_kill_mid_run_resumes_to_the_same_files(root, tmp_path):
     import signal
     import subprocess
@@ -265,6 +269,7 @@ def test_objectives_compare_at_solver_precision():
     assert r[3, 0] == 123456789000.0 and r[3, 1] == -2.5
 
 
+@pytest.mark.slow
 def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(
     root, tmp_path, capsys, hand_study
 ):

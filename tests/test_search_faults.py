@@ -93,6 +93,7 @@ def _pareto(study: Path, out: Path, *more: str) -> list[str]:
 
 
 # --------------------------------------------------------------- one folder, one run
+@pytest.mark.slow
 def test_a_second_study_in_a_busy_folder_is_refused_and_reruns_equal_clean_runs(
     tmp_path, guarded_cli
 ):
@@ -133,6 +134,7 @@ def _wait_for_groups(journal: Path, proc=None, n: int = 2, limit_s: float = 60) 
     raise AssertionError(f"{journal} did not record {n} groups")
 
 
+@pytest.mark.slow
 def test_a_running_search_holds_its_folder_until_it_is_killed(root, tmp_path, guarded_cli):
     shared = tmp_path / "shared"
     cmd = [
@@ -225,6 +227,7 @@ def _string_metric(rows):
         "not-records",
     ],
 )
+@pytest.mark.slow
 def test_a_malformed_journal_group_is_evaluated_again(tmp_path, guarded_cli, change):
     study = _study(tmp_path / "s")
     out = tmp_path / "o"
@@ -242,6 +245,7 @@ def test_a_malformed_journal_group_is_evaluated_again(tmp_path, guarded_cli, cha
     pd.testing.assert_frame_equal(_designs(out), clean)
 
 
+@pytest.mark.slow
 def test_journal_lines_that_are_not_records_are_dropped(tmp_path, guarded_cli):
     study = _study(tmp_path / "s")
     out = tmp_path / "o"
@@ -262,6 +266,7 @@ def test_journal_lines_that_are_not_records_are_dropped(tmp_path, guarded_cli):
     assert (out / "evaluations.jsonl.stale").read_text() == "[]\n"
 
 
+@pytest.mark.slow
 def test_a_changed_catalogue_file_starts_the_journal_over(tmp_path, guarded_cli):
     study = _study(tmp_path / "s")
     out = tmp_path / "o"
@@ -317,6 +322,7 @@ def _full_disk(monkeypatch):
     return real
 
 
+@pytest.mark.slow
 def test_a_full_disk_is_one_line_and_keeps_the_old_outputs(tmp_path, guarded_cli, monkeypatch):
     study = _study(tmp_path / "s")
     out = tmp_path / "o"
@@ -351,6 +357,7 @@ def test_a_scheduler_flag_that_is_not_an_address_is_one_line(tmp_path, guarded_c
     assert len(line) < 250
 
 
+@pytest.mark.slow
 def test_a_dask_cluster_without_workers_is_one_line(tmp_path, guarded_cli, monkeypatch):
     distributed = pytest.importorskip("distributed")
     study = _study(tmp_path / "s")
@@ -435,16 +442,19 @@ def _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, victims: st
     return line
 
 
+@pytest.mark.slow
 def test_losing_every_dask_worker_mid_run_is_one_line(root, tmp_path, monkeypatch, guarded_cli):
     msg = _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, "worker")
     assert "finished groups are kept" in msg
 
 
+@pytest.mark.slow
 def test_losing_the_dask_scheduler_mid_run_is_one_line(root, tmp_path, monkeypatch, guarded_cli):
     msg = _break_cluster_mid_run(root, tmp_path, monkeypatch, guarded_cli, "scheduler")
     assert "failed during the search" in msg
 
 
+@pytest.mark.slow
 def test_a_corrupt_optuna_store_is_one_line_naming_it(tmp_path, guarded_cli):
     pytest.importorskip("optuna")
     study = _study(tmp_path / "s", extra="search: {method: optuna, trials: 5, seed: 1}\n")
@@ -456,6 +466,7 @@ def test_a_corrupt_optuna_store_is_one_line_naming_it(tmp_path, guarded_cli):
     )
 
 
+@pytest.mark.slow
 def test_optuna_search_with_nsga2_gives_no_future_warning(tmp_path):
     pytest.importorskip("optuna")
     import warnings
@@ -539,6 +550,7 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.slow
 def test_sigkill_of_the_search_leaves_no_process_behind(root, tmp_path):
     # 1439 designs with the optimal allocation: many seconds of work for two workers
     cmd = [

@@ -99,6 +99,7 @@ def convex_run(traces, parts):
     return res, _sweep(traces, parts["convex"], parts["motor"])
 
 
+@pytest.mark.slow
 def test_convex_map_program_is_the_exact_problem(convex_run):
     """With G convex, Ĝ = G: the program's value is the exact energy at its rate.
 
@@ -111,6 +112,7 @@ def test_convex_map_program_is_the_exact_problem(convex_run):
     assert res.convex.energy_j == pytest.approx(res.convex_exact_energy_j, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_convex_map_rate_beats_every_swept_rate(convex_run):
     """E(k) is convex and k_c its minimiser: no rate of the sweep does better.
 
@@ -128,6 +130,7 @@ def test_convex_map_rate_beats_every_swept_rate(convex_run):
     assert res.energy_j <= e_c * (1 + 1e-12)
 
 
+@pytest.mark.slow
 def test_convex_map_beats_the_regression_rate(convex_run):
     res, _ = convex_run
     assert res.energy_j <= res.regression_energy_j
@@ -141,6 +144,7 @@ def lord_run(traces, parts):
     return res, _sweep(traces, parts["lord"], parts["motor"])
 
 
+@pytest.mark.slow
 def test_lord_program_brackets_the_exact_optimum(lord_run):
     """V_c ≤ min E ≤ E(k_c) ≤ V_c + envelope gap (the relaxation's certificate).
 
@@ -162,6 +166,7 @@ def test_lord_program_brackets_the_exact_optimum(lord_run):
     assert res.certified_gap_j == pytest.approx(res.energy_j - v_c)
 
 
+@pytest.mark.slow
 def test_result_fields(lord_run, traces, parts):
     res, _ = lord_run
     assert res.rate_source in ("search", "grid", "convex", "regression")
@@ -230,6 +235,7 @@ def test_motor_only_exact_rendering_is_weighted_least_squares(traces):
 
 
 # ------------------------------------------------------------------ continuous (RMS) rating
+@pytest.mark.slow
 def test_rms_limit_binds_in_the_program(traces, parts):
     """A continuous rating below the unconstrained RMS motor torque binds; CasADi agrees."""
     short = [
@@ -275,6 +281,7 @@ def test_rms_limit_binds_in_the_program(traces, parts):
 
 
 # ------------------------------------------------------------------ bounds and infeasibility
+@pytest.mark.slow
 def test_upper_bound_below_the_optimum_is_active(traces, parts):
     res = energy_optimal_spring(
         traces, parts["convex"], parts["motor"], PI_MAX, max_rate_nm_per_rad=5.0

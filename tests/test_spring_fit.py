@@ -206,6 +206,7 @@ def _steers(traces, weights):
 
 @HYPO
 @given(trace_sets())
+@pytest.mark.slow
 def test_plain_case_equals_least_squares(data):
     traces, weights = data
     if not _steers(traces, weights):
@@ -222,6 +223,7 @@ def test_plain_case_equals_least_squares(data):
 
 @HYPO
 @given(trace_sets(), st.floats(0.2, 5.0), st.floats(1.05, 20.0))
+@pytest.mark.slow
 def test_rate_falls_as_over_weight_rises(data, w1, factor):
     traces, weights = data
     if not _steers(traces, weights):
@@ -235,6 +237,7 @@ def test_rate_falls_as_over_weight_rises(data, w1, factor):
 @given(
     trace_sets(), st.floats(0.2, 5.0), st.floats(-2.0, 6.0), st.just(0.0) | st.floats(0.01, 4.0)
 )
+@pytest.mark.slow
 def test_bounded_rate_is_the_clipped_rate(data, w, lo, width):
     """J is convex in k, so the bounded minimiser is the unbounded one clipped."""
     traces, weights = data

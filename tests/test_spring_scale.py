@@ -89,6 +89,7 @@ def million():
     return [a, b]
 
 
+@pytest.mark.slow
 def test_million_samples_bounded_memory_and_exact(million):
     """1e6 samples: the fit allocates under 80 MB (the angle and torque arrays alone are 16 MB)
     and its rate zeroes J', summed over every sample independently."""
@@ -123,6 +124,7 @@ def test_million_samples_least_squares_closed_form(million):
     assert fit.qp_rate_nm_per_rad == pytest.approx(num / den, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_bounds_clip_at_scale(million):
     free = fit_spring(million, over_weight=3.0).rate_nm_per_rad
     above = fit_spring(million, over_weight=3.0, min_rate_nm_per_rad=free + 1.0)
@@ -150,6 +152,7 @@ def data_sets(draw):
 
 @HYPO
 @given(data_sets())
+@pytest.mark.slow
 def test_rate_is_the_brute_force_minimum(data):
     """A dense grid of J plus a bounded scalar search finds no lower J than the fit's rate."""
     theta, tau, W, lo, hi = data
@@ -252,6 +255,7 @@ def test_absurd_over_weight_is_refused(over_weight):
 
 @HYPO
 @given(st.floats(-6.0, 1.0), st.floats(-6.0, 3.0), st.floats(1e-3, 1e3))
+@pytest.mark.slow
 def test_result_is_finite(angle_exp, torque_exp, W):
     """Small or large magnitudes and any allowed W give finite results with status optimal."""
     theta, tau = noisy(300, 9)

@@ -125,6 +125,7 @@ def test_simulate_with_the_assisted_vehicle_file_reproduces_a_run(folder, tmp_pa
     assert regeneration_mismatch(load_trace(out), shipped) is None
 
 
+@pytest.mark.slow
 def test_problems_check_command(folder, capsys):
     assert main(["problems", "thesis", "--check", str(folder)]) == 0
     out = capsys.readouterr().out
@@ -146,6 +147,7 @@ def _rewrite(path, transform):
     path.write_text(head + "\n" + "\n".join(",".join(f"{x:.17g}" for x in r) for r in rows) + "\n")
 
 
+@pytest.mark.slow
 def test_problems_check_accepts_last_digit_drift_of_newer_libraries(folder, tmp_path, capsys):
     # what a newer numpy/scipy does: every value moved by a few parts in 1e11 (and the
     # text of every number changed); byte-for-byte comparison refused such a set
@@ -160,6 +162,7 @@ def test_problems_check_accepts_last_digit_drift_of_newer_libraries(folder, tmp_
     capsys.readouterr()
 
 
+@pytest.mark.slow
 def test_problems_check_finds_a_changed_file(folder, tmp_path, capsys):
     _copy_set(folder, tmp_path)
     victim = tmp_path / THESIS_RUNS[-1].filename
@@ -212,6 +215,7 @@ def test_regeneration_mismatch_scales_to_each_channel():
     assert regeneration_mismatch(far, base).startswith("torque_nm at sample 3 is 4e-08")
 
 
+@pytest.mark.slow
 def test_problems_out_writes_the_set(tmp_path, capsys):
     assert main(["problems", "thesis", "--out", str(tmp_path)]) == 0
     assert len(list(tmp_path.glob("*.csv"))) == len(THESIS_RUNS)

@@ -98,6 +98,7 @@ def test_docs_hold_the_current_output(root, capsys, monkeypatch, marker, extra):
     assert block.group(1) == out, "regenerate docs/thesis-tables.md from `sbwopt thesis-tables`"
 
 
+@pytest.mark.slow
 def test_energy_optimal_spring_beats_the_thesis_spring_at_speed(root):
     from sbwopt.report.thesis_tables import energy_optimal_spring_markdown
 

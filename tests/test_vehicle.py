@@ -165,6 +165,7 @@ def test_ramp_hold_response_matches_the_closed_form(car, kph):
     assert np.max(np.abs(resp.yaw_momentum_kg_m2_s[every] - exact[:, 1])) / scale[1] < 1e-10
 
 
+@pytest.mark.slow
 def test_open_loop_matches_an_ode_solver_for_a_piecewise_linear_angle(car):
     u = kph_to_m_s(64)
     t = np.arange(0.0, 6.0, 0.02)
