@@ -3,7 +3,9 @@
 A pydantic ``ValidationError`` lists every broken rule; the user gets the first
 one, phrased as ``<key> must be <rule>, got <value>``.  Models of sbwopt's
 files derive from :class:`StrictModel` (unknown keys are errors, instances are
-immutable).
+immutable), and their number fields use the aliases :data:`FiniteFloat`,
+:data:`PositiveFloat` and :data:`NonNegativeFloat` (narrowed further with
+``Annotated[PositiveFloat, Field(le=...)]`` where a field has an upper bound).
 """
 
 from __future__ import annotations
@@ -11,14 +13,21 @@ from __future__ import annotations
 import math
 import re
 import reprlib
-from typing import Any
+from collections.abc import Mapping
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from pydantic_core import PydanticCustomError
 
 __all__ = [
     "StrictModel",
+    "FiniteFloat",
+    "PositiveFloat",
+    "NonNegativeFloat",
     "describe_validation_error",
+    "describe_error",
+    "reported_error",
+    "not_a_mapping",
     "first_error_loc",
     "excerpt",
     "plain_number",
@@ -29,6 +38,13 @@ __all__ = [
 
 #: longest excerpt of a user's value quoted in a message, characters
 EXCERPT_CHARS = 60
+
+#: a finite float (NaN and infinities are refused)
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+#: a finite float > 0
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+#: a finite float >= 0
+NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 
 _REPR = reprlib.Repr()
 _REPR.maxlevel = 2
@@ -124,7 +140,7 @@ _RULES = {
     "int_type": "must be a whole number",
     "string_type": "must be a string",
     "list_type": "must be a list",
-    "dict_type": "must be a mapping of keys to values",
+    "dict_type": "must be a mapping of keys to values",  # the text of not_a_mapping
     "bool_type": "must be true or false",
     "bool_parsing": "must be true or false",
     "literal_error": "must be one of {expected}",
@@ -155,20 +171,50 @@ def first_error_loc(exc: ValidationError) -> tuple[Any, ...]:
     return tuple(errs[0]["loc"]) if errs else ()
 
 
-def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()) -> str:
-    """One line for the first error of ``exc``: ``key must be > 0, got -0.1``.
+def reported_error(exc: ValidationError, unknown_depth: int | None = None) -> dict[str, Any]:
+    """The error of ``exc`` a one-line message reports.
+
+    That is the first unknown key if there is one, else the first error: a
+    misspelt key is both unknown and (under its right name) missing, and
+    naming the unknown one lets the fix suggest the right spelling.
 
     Parameters
     ----------
     exc : pydantic.ValidationError
         The error raised by a model.
+    unknown_depth : int, optional
+        Count only unknown keys this deep (1: keys of the model itself, not of
+        its nested mappings); any depth when not given.
+
+    Returns
+    -------
+    dict
+        pydantic's details of the error (``type``, ``loc``, ``input``, ``ctx``,
+        ``msg``); empty when ``exc`` lists none.
+    """
+    errors = exc.errors(include_url=False)
+    for err in errors:
+        depth_ok = unknown_depth is None or len(err.get("loc", ())) == unknown_depth
+        if err.get("type") == "extra_forbidden" and depth_ok:
+            return dict(err)
+    return dict(errors[0]) if errors else {}
+
+
+def not_a_mapping(value: Any) -> str:
+    """The rule broken by a value given where a mapping of keys belongs, with an excerpt."""
+    return f"must be a mapping of keys to values, got {excerpt(value)}"
+
+
+def describe_error(err: Mapping[str, Any], prefix: tuple[Any, ...] = ()) -> str:
+    """One line for one error of a ``ValidationError``: ``key must be > 0, got -0.1``.
+
+    Parameters
+    ----------
+    err : mapping
+        One entry of ``ValidationError.errors()``.
     prefix : tuple
         Location parts to drop from the front of the key (already named by the caller).
     """
-    errs = exc.errors(include_url=False)
-    if not errs:
-        return str(exc)
-    err = errs[0]
     loc = tuple(err.get("loc", ()))
     if prefix and loc[: len(prefix)] == prefix:
         loc = loc[len(prefix) :]
@@ -192,6 +238,24 @@ def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()
         if msg.startswith(lead):
             msg = msg[len(lead) :]
     return f"{key}: {msg}" if key else msg
+
+
+def describe_validation_error(exc: ValidationError, prefix: tuple[Any, ...] = ()) -> str:
+    """One line for the first error of ``exc``: ``key must be > 0, got -0.1``.
+
+    Parameters
+    ----------
+    exc : pydantic.ValidationError
+        The error raised by a model.
+    prefix : tuple
+        Location parts to drop from the front of the key (already named by the caller).
+
+    See Also
+    --------
+    describe_error : the same for one error of the list.
+    """
+    errs = exc.errors(include_url=False)
+    return describe_error(errs[0], prefix) if errs else str(exc)
 
 
 #: a Dask scheduler address: tcp:// or tls://, a host, a port

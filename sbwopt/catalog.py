@@ -24,10 +24,9 @@ when it is the first line).  See ``docs/catalogs.md``.
 from __future__ import annotations
 
 import csv
-import difflib
 import math
 import re
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -37,7 +36,8 @@ import pandas as pd
 from pydantic import ValidationError
 
 from ._io import load_yaml
-from ._validation import describe_validation_error, excerpt
+from ._suggest import closest_first, did_you_mean
+from ._validation import describe_error, excerpt, not_a_mapping, reported_error
 from .components import COMPONENT_TYPES, Component, Motor, MRBrake, Spring
 from .errors import CatalogError, InputFileError, UsageError
 
@@ -111,28 +111,6 @@ def _normalise_kind(kind: str | None) -> str | None:
     return name
 
 
-#: longest word spelling suggestions are looked for (difflib is quadratic in it)
-_MAX_SUGGEST_CHARS = 80
-
-
-def _close_first(word: str, known: Sequence[str]) -> list[str]:
-    if len(word) > _MAX_SUGGEST_CHARS:
-        return list(known)
-    close = difflib.get_close_matches(word, list(known), n=len(known), cutoff=0.5)
-    return close + [k for k in known if k not in close]
-
-
-def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
-    close = (
-        difflib.get_close_matches(word, list(known), n=1, cutoff=0.6)
-        if len(word) <= _MAX_SUGGEST_CHARS
-        else []
-    )
-    if close:
-        return f"did you mean {close[0]!r}?"
-    return f"{what}: {', '.join(known)}"
-
-
 def _field_order(kind: str) -> list[str]:
     """Field names of a kind: id, the kind's own fields, then the common ones."""
     common = [f for f in Component.model_fields if f != "id"]
@@ -168,28 +146,25 @@ def component_from_mapping(kind: str, data: Mapping[str, Any], where: str) -> Co
     try:
         return cls.model_validate(dict(data))
     except ValidationError as exc:
-        errors = exc.errors(include_url=False)
-        # a misspelt key is both unknown and (its right name) missing: report the unknown one
-        for err in errors:
-            loc = err.get("loc", ())
-            if err.get("type") == "extra_forbidden" and len(loc) == 1:
-                key = str(loc[0])
-                raise CatalogError(
-                    f"unknown key {excerpt(key)}",
-                    where,
-                    _did_you_mean(key, _field_order(cls.kind), f"keys of a {cls.kind}"),
-                ) from None
-        err = errors[0]
-        if err.get("type") == "model_type":
-            key = ".".join(str(p) for p in err.get("loc", ()))
+        err = reported_error(exc, unknown_depth=1)
+        loc = tuple(err.get("loc", ()))
+        if err.get("type") == "extra_forbidden" and len(loc) == 1:  # nested: described below
+            key = str(loc[0])
             raise CatalogError(
-                f"{key} must be a mapping of keys to values, got {excerpt(err.get('input'))}",
+                f"unknown key {excerpt(key)}",
+                where,
+                did_you_mean(key, _field_order(cls.kind), f"keys of a {cls.kind}", n=1),
+            ) from None
+        if err.get("type") == "model_type":
+            key = ".".join(str(p) for p in loc)
+            raise CatalogError(
+                f"{key} {not_a_mapping(err.get('input'))}",
                 where,
                 "write it like {current_a: [0, 1.0], torque_nm: [0, 5.0]}"
                 if key == "curve"
                 else None,
             ) from None
-        raise CatalogError(describe_validation_error(exc), where) from None
+        raise CatalogError(describe_error(err), where) from None
 
 
 # ---------------------------------------------------------------------- catalogue
@@ -332,7 +307,7 @@ class Catalog:
         )
 
     def _listing(self, kind: str, cid: str) -> str:
-        ordered = _close_first(str(cid), list(self._by_kind[kind]))
+        ordered = closest_first(str(cid), list(self._by_kind[kind]))
         shown = ", ".join(ordered[:_MAX_LISTED_IDS])
         if len(ordered) > _MAX_LISTED_IDS:
             shown += f", ... and {len(ordered) - _MAX_LISTED_IDS} more"
@@ -365,7 +340,7 @@ class Catalog:
         if id in self._entries:
             return self._entries[id].component
         where = ", ".join(self._files) or "catalogue"
-        ordered = _close_first(str(id), list(self._entries))
+        ordered = closest_first(str(id), list(self._entries))
         raise CatalogError(
             f"unknown id {excerpt(id)}",
             where,
@@ -463,7 +438,7 @@ def _yaml_entries(path: Path, shown: str) -> list[_Entry]:
             raise CatalogError(
                 f"unknown top-level key {excerpt(key)}",
                 shown,
-                _did_you_mean(str(key), list(_KIND_OF_KEY), "top-level keys of a catalogue"),
+                did_you_mean(str(key), list(_KIND_OF_KEY), "top-level keys of a catalogue", n=1),
             )
         kind = _KIND_OF_KEY[key]
         if items is None:
@@ -616,7 +591,7 @@ def _csv_entries(path: Path, shown: str, kind: str | None) -> list[_Entry]:
             raise CatalogError(
                 f"unknown column {excerpt(col)} for {plural}",
                 hwhere,
-                _did_you_mean(col, known, f"columns of {plural}"),
+                did_you_mean(col, known, f"columns of {plural}", n=1),
             )
         if header.index(col) != col_index:
             raise CatalogError(f"column {excerpt(col)} appears twice", hwhere, "keep one of them")

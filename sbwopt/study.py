@@ -18,7 +18,6 @@ fault) with ``where`` = ``"<study file>: <key path>"``, e.g.
 
 from __future__ import annotations
 
-import difflib
 import glob
 import os
 import re
@@ -40,13 +39,17 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from . import _validation
 from ._io import load_yaml
+from ._suggest import close_matches, closest_first, did_you_mean, quote_list
 from ._validation import (
     StrictModel,
     _loc_str,
-    describe_validation_error,
+    describe_error,
     excerpt,
     is_scheduler_address,
+    not_a_mapping,
+    reported_error,
 )
 from .allocation import DEFAULT_PI_MAX_NM2
 from .catalog import Catalog, load_catalogs
@@ -142,35 +145,13 @@ def _where(shown: str, loc: Sequence[Any] = ()) -> str:
     return f"{shown}: {key}" if key else shown
 
 
-def _quote_list(names: Sequence[str]) -> str:
-    quoted = [repr(n) for n in names]
-    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
-
-
-#: longest word spelling suggestions are looked for (difflib is quadratic in it)
-_MAX_SUGGEST_CHARS = 80
-
-
-def _close(word: str, known: Sequence[str], n: int, cutoff: float) -> list[str]:
-    if len(word) > _MAX_SUGGEST_CHARS:
-        return []
-    return difflib.get_close_matches(word, list(known), n=n, cutoff=cutoff)
-
-
-def _did_you_mean(word: str, known: Sequence[str], what: str) -> str:
-    close = _close(str(word), known, 3, 0.6)
-    if close:
-        return f"did you mean {_quote_list(close)}?"
-    return f"{what}: {', '.join(known)}"
-
-
 def _metric_fix(name: str) -> str:
     word = str(name).strip()
-    close = _close(word, METRIC_NAMES, 3, 0.6)
+    close = close_matches(word, METRIC_NAMES)
     if not close and len(word) >= 2:
         close = [m for m in METRIC_NAMES if m.startswith(word)][:3]
     if close:
-        return f"did you mean {_quote_list(close)}?"
+        return f"did you mean {quote_list(close)}?"
     return f"the metrics are: {', '.join(METRIC_NAMES)}"
 
 
@@ -226,9 +207,9 @@ def spring_id_for_rate(rate_nm_per_rad: float) -> str:
 
 
 # ---------------------------------------------------------------------- schema
-FiniteFloat = Annotated[float, BeforeValidator(_not_bool), Field(allow_inf_nan=False)]
-PositiveFloat = Annotated[float, BeforeValidator(_not_bool), Field(gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, BeforeValidator(_not_bool), Field(ge=0.0, allow_inf_nan=False)]
+#: the shared number aliases, refusing true/false (YAML reads ``yes`` as true)
+FiniteFloat = Annotated[_validation.FiniteFloat, BeforeValidator(_not_bool)]
+NonNegativeFloat = Annotated[_validation.NonNegativeFloat, BeforeValidator(_not_bool)]
 PositiveInt = Annotated[int, BeforeValidator(_strict_int), Field(gt=0)]
 NonNegativeInt = Annotated[int, BeforeValidator(_strict_int), Field(ge=0)]
 #: largest problem weight; weights are relative, so a wider span only invites overflow
@@ -250,9 +231,7 @@ MAX_NAME_CHARS = 64
 #: longest path or glob in a study file, characters
 MAX_PATH_CHARS = 1024
 _NAME = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{MAX_NAME_CHARS - 1}}}")
-Weight = Annotated[
-    float, BeforeValidator(_not_bool), Field(gt=0.0, le=MAX_WEIGHT, allow_inf_nan=False)
-]
+Weight = Annotated[_validation.PositiveFloat, BeforeValidator(_not_bool), Field(le=MAX_WEIGHT)]
 PathText = Annotated[str, Field(min_length=1, max_length=MAX_PATH_CHARS)]
 Selection = Literal["all", "none"] | tuple[str, ...]
 
@@ -726,9 +705,7 @@ _MAPPING_EXAMPLES = {
 
 def _study_error(exc: ValidationError, shown: str) -> StudyError:
     """The first problem of a validation error as a located :class:`StudyError`."""
-    errors = exc.errors(include_url=False)
-    extra = [e for e in errors if e.get("type") == "extra_forbidden"]
-    err = extra[0] if extra else errors[0]
+    err = reported_error(exc)
     loc = tuple(err.get("loc", ()))
     etype = err.get("type", "")
     ctx = err.get("ctx") or {}
@@ -738,7 +715,7 @@ def _study_error(exc: ValidationError, shown: str) -> StudyError:
         return StudyError(
             f"unknown key {excerpt(key)}",
             _where(shown, parent),
-            _did_you_mean(key, _keys_at(parent), section),
+            did_you_mean(key, _keys_at(parent), section),
         )
     if etype == "missing":
         parent, key = loc[:-1], str(loc[-1])
@@ -762,13 +739,13 @@ def _study_error(exc: ValidationError, shown: str) -> StudyError:
     if etype in ("model_type", "model_attributes_type", "dict_type"):
         example = _MAPPING_EXAMPLES.get(str(loc[0]) if loc else "")
         return StudyError(
-            f"must be a mapping of keys to values, got {excerpt(err.get('input'))}",
+            not_a_mapping(err.get("input")),
             _where(shown, loc),
             f"write it like {example}" if example else None,
         )
     if etype in ("tuple_type", "list_type"):
         return StudyError(f"must be a list, got {excerpt(err.get('input'))}", _where(shown, loc))
-    return StudyError(describe_validation_error(exc, prefix=loc), _where(shown, loc))
+    return StudyError(describe_error(err, prefix=loc), _where(shown, loc))
 
 
 def validate_study_config(data: Any, source: str = "<study>") -> StudyConfig:
@@ -873,8 +850,7 @@ def _resolve_catalogs(config: StudyConfig, base: Path, shown: str) -> tuple[Path
 
 
 def _listing(word: str, known: Sequence[str]) -> str:
-    close = _close(word, known, len(known), 0.5)
-    ordered = close + [k for k in known if k not in close]
+    ordered = closest_first(word, known)
     shown = ", ".join(ordered[:_MAX_LISTED])
     if len(ordered) > _MAX_LISTED:
         shown += f", ... and {len(ordered) - _MAX_LISTED} more"

@@ -19,15 +19,12 @@ from typing import Annotated, Any, ClassVar
 from pydantic import Field, ValidationInfo, field_validator
 from pydantic_core import PydanticCustomError
 
-from .._validation import StrictModel, out_of_range
+from .._validation import NonNegativeFloat, StrictModel, out_of_range
 from ..errors import InputFileError
 from ..units import parse_number, to_si
 
 __all__ = [
     "Component",
-    "FiniteFloat",
-    "PositiveFloat",
-    "NonNegativeFloat",
     "coerce_quantity",
     "check_id",
     "ID_PATTERN",
@@ -61,14 +58,6 @@ def check_id(value: Any) -> Any:
         if not ID_PATTERN.fullmatch(value):
             raise PydanticCustomError("invalid_id", "{rule}", {"rule": _ID_RULE})
     return value
-
-
-#: a finite float (NaN and infinities are refused)
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
-#: a finite float > 0
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-#: a finite float >= 0
-NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
 
 
 def coerce_quantity(value: Any, unit: str) -> Any:

@@ -8,7 +8,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import model_validator
 
-from .base import Component, NonNegativeFloat, PositiveFloat
+from .._validation import NonNegativeFloat, PositiveFloat
+from .base import Component
 
 __all__ = ["Motor"]
 

@@ -8,7 +8,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .base import Component, PositiveFloat
+from .._validation import PositiveFloat
+from .base import Component
 
 __all__ = ["Spring"]
 

@@ -31,12 +31,10 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from .._validation import StrictModel
+from .._validation import FiniteFloat, PositiveFloat, StrictModel
 from ._fields import CrossCheckError, convert_quantity
 
 __all__ = ["HydraulicAssist"]
-
-_Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 
 
 class HydraulicAssist(StrictModel):
@@ -68,13 +66,13 @@ class HydraulicAssist(StrictModel):
     """
 
     enabled: bool = False
-    relief_pressure_pa: _Positive = 8.0e6
-    piston_area_m2: _Positive = 7.5e-4
-    pinion_radius_m: _Positive = 0.0073
-    valve_saturation_torque_nm: _Positive = 11.0
-    boost_exponent: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False)] = 3.5
-    speed_gain_min: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 1.0
-    speed_gain_ref_m_s: _Positive = 20.0
+    relief_pressure_pa: PositiveFloat = 8.0e6
+    piston_area_m2: PositiveFloat = 7.5e-4
+    pinion_radius_m: PositiveFloat = 0.0073
+    valve_saturation_torque_nm: PositiveFloat = 11.0
+    boost_exponent: Annotated[FiniteFloat, Field(ge=1.0, le=10.0)] = 3.5
+    speed_gain_min: Annotated[PositiveFloat, Field(le=1.0)] = 1.0
+    speed_gain_ref_m_s: PositiveFloat = 20.0
 
     @field_validator("*", mode="before")
     @classmethod

@@ -30,18 +30,13 @@ vehicle's motion: the driver commands the angle.
 
 from __future__ import annotations
 
-from typing import Annotated
-
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import field_validator
 
-from .._validation import StrictModel
+from .._validation import NonNegativeFloat, PositiveFloat, StrictModel
 from ._fields import convert_quantity
 
 __all__ = ["SteeringFriction", "dahl_torque", "dahl_loop_width_nm", "dahl_cycle_energy_j"]
-
-_Level = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-_Stiffness = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 
 
 class SteeringFriction(StrictModel):
@@ -67,10 +62,10 @@ class SteeringFriction(StrictModel):
         Dahl pre-sliding stiffness of the rack friction, N·m/rad, > 0.
     """
 
-    column_friction_nm: _Level = 0.0
-    column_stiffness_nm_per_rad: _Stiffness = 50.0
-    rack_friction_nm: _Level = 0.0
-    rack_stiffness_nm_per_rad: _Stiffness = 50.0
+    column_friction_nm: NonNegativeFloat = 0.0
+    column_stiffness_nm_per_rad: PositiveFloat = 50.0
+    rack_friction_nm: NonNegativeFloat = 0.0
+    rack_stiffness_nm_per_rad: PositiveFloat = 50.0
 
     @field_validator("*", mode="before")
     @classmethod

@@ -19,7 +19,15 @@ from typing import Annotated, Any
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from .._io import load_yaml
-from .._validation import StrictModel, describe_validation_error, excerpt, shorten
+from .._validation import (
+    FiniteFloat,
+    NonNegativeFloat,
+    PositiveFloat,
+    StrictModel,
+    describe_validation_error,
+    excerpt,
+    shorten,
+)
 from ..errors import InputFileError, VehicleError
 from ._fields import CrossCheckError, convert_quantity, unit_of_key
 from .assist import HydraulicAssist
@@ -50,8 +58,6 @@ def kph_to_m_s(speed_kph: float) -> float:
 
 #: tolerance of the check a + b = L, m
 WHEELBASE_TOL_M = 1e-3
-
-_Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 
 
 class VehicleParams(StrictModel):
@@ -95,24 +101,22 @@ class VehicleParams(StrictModel):
     """
 
     name: str = "Honda Accord 1987 (thesis Table 2)"
-    wheelbase_m: _Positive = 2.60
-    cg_to_front_axle_m: _Positive = 1.01
-    cg_to_rear_axle_m: _Positive = 1.59
-    mass_kg: _Positive = 1270.0
-    yaw_inertia_kg_m2: _Positive = 673.6
-    handwheel_inertia_kg_m2: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.088
-    road_wheel_inertia_kg_m2: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 1.91
-    trail_m: Annotated[float, Field(ge=-0.5, le=0.5, allow_inf_nan=False)] = 0.047
-    cornering_stiffness_front_n_per_rad: _Positive = 50863.0
-    cornering_stiffness_rear_n_per_rad: _Positive = 38906.0
-    steering_ratio: Annotated[float, Field(ge=1.0, le=100.0, allow_inf_nan=False)] = 16.0
-    width_m: _Positive = 1.694
-    steering_damping_low_nm_s_per_rad: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 375.0
-    steering_damping_high_nm_s_per_rad: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = (
-        500.0
-    )
-    steering_damping_low_speed_m_s: _Positive = kph_to_m_s(64.0)
-    steering_damping_high_speed_m_s: _Positive = kph_to_m_s(97.0)
+    wheelbase_m: PositiveFloat = 2.60
+    cg_to_front_axle_m: PositiveFloat = 1.01
+    cg_to_rear_axle_m: PositiveFloat = 1.59
+    mass_kg: PositiveFloat = 1270.0
+    yaw_inertia_kg_m2: PositiveFloat = 673.6
+    handwheel_inertia_kg_m2: NonNegativeFloat = 0.088
+    road_wheel_inertia_kg_m2: NonNegativeFloat = 1.91
+    trail_m: Annotated[FiniteFloat, Field(ge=-0.5, le=0.5)] = 0.047
+    cornering_stiffness_front_n_per_rad: PositiveFloat = 50863.0
+    cornering_stiffness_rear_n_per_rad: PositiveFloat = 38906.0
+    steering_ratio: Annotated[FiniteFloat, Field(ge=1.0, le=100.0)] = 16.0
+    width_m: PositiveFloat = 1.694
+    steering_damping_low_nm_s_per_rad: NonNegativeFloat = 375.0
+    steering_damping_high_nm_s_per_rad: NonNegativeFloat = 500.0
+    steering_damping_low_speed_m_s: PositiveFloat = kph_to_m_s(64.0)
+    steering_damping_high_speed_m_s: PositiveFloat = kph_to_m_s(97.0)
     assist: HydraulicAssist = HydraulicAssist()
     friction: SteeringFriction = SteeringFriction()
     source: str | None = None
