@@ -67,9 +67,9 @@ from typing import Literal
 import numpy as np
 import scipy.sparse as sp
 
-from .allocation.nlp import FAILED_PREFIX, lower_convex_envelope
+from .allocation.nlp import FAILED_PREFIX
 from .allocation.optimal import allocate_optimal
-from .allocation.problem import AllocationProblem, brake_table
+from .allocation.problem import AllocationProblem, brake_envelope, brake_table
 from .allocation.result import NON_FINITE
 from .components import Motor, MRBrake, Spring
 from .design import Design
@@ -358,37 +358,6 @@ def _design(rate_nm_per_rad: float, brake: MRBrake | None, motor: Motor | None) 
             cost_usd=0.0,
         )
     return Design(spring=spring, brake=brake, motor=motor)
-
-
-def brake_envelope(brake: MRBrake) -> tuple[np.ndarray, np.ndarray, float]:
-    """The lower convex envelope Ĝ of the brake's torque→current map G.
-
-    Returns
-    -------
-    torque_nm, current_a : ndarray
-        Vertices of Ĝ on [0, T_b] (piecewise linear between them, convex,
-        non-decreasing, Ĝ(0) = 0; the off-state drag, if any, is the vertex
-        (drag, 0 A)).
-    ratio : float
-        max over m > 0 of G(m)/Ĝ(m) (1 for a convex map): the true coil power
-        is at most ``ratio**2`` times the envelope's, the a-priori bound of the
-        brake-cost model's error.
-    """
-    p = AllocationProblem.build(Design(brake=brake), _probe_trace(), 0.0)
-    xs = np.concatenate([p.seg_lo, p.seg_hi[-1:]])
-    ys = p.brake_current(xs)
-    ys[0] = 0.0
-    ex, ey = lower_convex_envelope(xs, ys)
-    env = np.interp(xs, ex, ey)
-    pos = env > 0
-    ratio = float(np.max(ys[pos] / env[pos])) if np.any(pos) else 1.0
-    return ex, ey, max(ratio, 1.0)
-
-
-def _probe_trace() -> Trace:
-    return Trace.from_arrays(
-        np.array([0.0, 1.0]), np.zeros(2), np.zeros(2), np.zeros(2), name="probe"
-    )
 
 
 # ----------------------------------------------------------------------------- exact E(k)

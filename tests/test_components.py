@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
+from sbwopt.allocation.problem import brake_envelope, lower_convex_envelope
 from sbwopt.catalog import load_catalog
 from sbwopt.components import COMPONENT_TYPES, BrakeCurve, Component, Motor, MRBrake, Spring
 
@@ -514,3 +515,71 @@ def test_pwl_maps_are_monotone_inverses(brake, u):
         rtol=0,
         atol=1e-12 * max(1.0, brake.max_current_a) * 100,
     )
+
+
+# ------------------------------------------------------------------ the brake map's envelope
+def test_envelope_of_convex_points_is_the_points_themselves():
+    x = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    y = x**2 / 4  # strictly convex: every point is a vertex
+    ex, ey = lower_convex_envelope(x, y)
+    np.testing.assert_array_equal(ex, x)
+    np.testing.assert_array_equal(ey, y)
+
+
+def test_envelope_of_concave_points_is_the_chord():
+    x = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    y = np.sqrt(x)  # strictly concave: only the end points remain
+    ex, ey = lower_convex_envelope(x, y)
+    np.testing.assert_array_equal(ex, [0.0, 4.0])
+    np.testing.assert_array_equal(ey, [0.0, 2.0])
+
+
+def test_envelope_drops_collinear_points():
+    ex, ey = lower_convex_envelope(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 2.0]))
+    np.testing.assert_array_equal(ex, [0.0, 2.0])
+    np.testing.assert_array_equal(ey, [0.0, 2.0])
+
+
+@given(
+    y=st.lists(st.floats(-100.0, 100.0, allow_nan=False), min_size=2, max_size=30),
+)
+@settings(max_examples=80, deadline=None)
+def test_envelope_is_convex_and_below_every_point(y):
+    x = np.arange(len(y), dtype=float)
+    yv = np.asarray(y)
+    ex, ey = lower_convex_envelope(x, yv)
+    assert ex[0] == x[0] and ex[-1] == x[-1]  # it spans the points
+    slopes = np.diff(ey) / np.diff(ex)
+    assert np.all(np.diff(slopes) > -1e-9 * (1 + np.abs(slopes[1:])))  # convex
+    below = np.interp(x, ex, ey)
+    assert np.all(below <= yv + 1e-9 * (1 + np.abs(yv)))  # below every point
+
+
+def test_brake_envelope_of_a_concave_map_is_its_chord():
+    """A brake whose current grows ever slower with torque: Ĝ is the chord (0,0)–(4 N·m, 1.2 A).
+
+    G/Ĝ is largest at the first table point, 0.6 A against the chord's 0.3 A there.
+    """
+    brake = MRBrake(
+        id="concave",
+        coil_resistance_ohm=10,
+        max_current_a=1.2,
+        mass_kg=1,
+        cost_usd=1,
+        curve=dict(current_a=[0.0, 0.6, 0.9, 1.1, 1.2], torque_nm=[0.0, 1.0, 2.0, 3.0, 4.0]),
+    )
+    tq, cur, ratio = brake_envelope(brake)
+    np.testing.assert_allclose(tq, [0.0, 4.0])
+    np.testing.assert_allclose(cur, [0.0, 1.2])
+    assert ratio == pytest.approx(2.0, rel=1e-12)
+
+
+def test_brake_envelope_keeps_the_drag_as_a_vertex():
+    """Below its 0.1 N·m drag the brake holds torque without current: Ĝ starts (0,0), (0.1, 0)."""
+    tq, cur, ratio = brake_envelope(drag_brake())
+    np.testing.assert_allclose(tq[:2], [0.0, 0.1])
+    np.testing.assert_allclose(cur[:2], [0.0, 0.0])
+    # the map beyond the drag is the table's, capped at the 0.8 A maximum current
+    assert tq[-1] == pytest.approx(drag_brake().max_torque_nm)
+    assert cur[-1] == pytest.approx(0.8)
+    assert ratio >= 1.0

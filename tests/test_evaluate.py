@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import make_trace
 
 from sbwopt.allocation import allocate_heuristic, allocate_optimal
+from sbwopt.allocation.ratings import exceeds, motor_loads
 from sbwopt.catalog import load_catalogs
 from sbwopt.components import Motor
 from sbwopt.design import Design
@@ -86,3 +88,46 @@ def test_optimal_group_equals_one_by_one(setting):
         design = Design(spring=spring, brake=brake, motor=motor)
         e = np.mean([allocate_optimal(design, tr, 1e-3).metrics.energy_j for tr in traces])
         assert ev.metrics["energy_j"] == pytest.approx(e, rel=1e-6)
+
+
+def test_motor_loads_by_hand():
+    """τ = (1, −2) N·m, ω = (10, 20) rad/s; K_t 0.1 and 0.2 N·m/A, R 0.5 and 1 Ω, K_e 0.05, 0.2.
+
+    Voltages: motor 1 |0.5·10 + 0.05·10| = 5.5, |0.5·(−20) + 0.05·20| = 9 → 9 V;
+    motor 2 |1·5 + 0.2·10| = 7, |1·(−10) + 0.2·20| = 6 → 7 V.
+    """
+    tau = np.array([1.0, -2.0])
+    kt = np.array([0.1, 0.2])
+    peak, rms, volts = motor_loads(
+        tau, tau[None, :] / kt[:, None], np.array([0.5, 1.0]), np.array([0.05, 0.2]), [10.0, 20.0]
+    )
+    assert peak == 2.0
+    assert rms == pytest.approx(np.sqrt(2.5), rel=1e-15)
+    np.testing.assert_allclose(volts, [9.0, 7.0], rtol=1e-14)
+
+
+def test_one_rating_tolerance_in_both_paths():
+    """A demand peaking at 2 N·m, served by the motor alone: a rating 0.5e-9 below the peak
+    is within the relative tolerance RATING_RTOL = 1e-9 and 2e-9 below it is not, both in
+    the one-design check and in the search's evaluation of a group of motors."""
+    tr = make_trace([0.0, 0.1, 0.2, 0.3], [1.0, 1.0, 1.0, 1.0], [0.5, 2.0, -1.0, 0.0])
+
+    def motor(name, peak):
+        return Motor(
+            id=name,
+            peak_torque_nm=peak,
+            torque_constant_nm_per_a=0.05,
+            resistance_ohm=0.2,
+            mass_kg=1.0,
+            cost_usd=1.0,
+        )
+
+    motors = [motor("inside", 2.0 / (1 + 0.5e-9)), motor("outside", 2.0 / (1 + 2e-9))]
+    one_by_one = [allocate_heuristic(Design(motor=m), tr).feasible for m in motors]
+    grouped = evaluate_group(
+        None, None, motors, range(2), [tr], [1.0], AllocationSpec("heuristic")
+    )
+    assert one_by_one == [True, False]
+    assert [e.rated for e in grouped] == [True, False]
+    assert "peak torque 2.000 N·m" in grouped[1].violations[0]
+    assert exceeds(2.0, 2.0 / (1 + 2e-9)) and not exceeds(2.0, 2.0 / (1 + 0.5e-9))

@@ -323,3 +323,44 @@ def test_fast_path_with_an_rms_limit_equals_casadi(tr, frac, tight):
         assert auto.info["method"] == "fast"
         e_f, e_n = auto.metrics.energy_j, nlp.metrics.energy_j
         assert abs(e_f - e_n) <= 1e-4 * max(e_f, e_n) + 1e-9
+
+
+def test_illinois_root_loop_known_answer():
+    """f(x) = 2 − x³ on [0, 2]: the root is 2^(1/3).  Plain regula falsi keeps the end x = 0
+    for dozens of steps on this convex f; the Illinois halving gets within 1e-13 in few."""
+    from sbwopt.allocation.separable import _illinois
+
+    seen: list[float] = []
+
+    def probe(x):
+        seen.append(x)
+        fx = 2.0 - x**3
+        return fx, fx > 0
+
+    steps = _illinois(
+        probe,
+        0.0,
+        2.0,
+        2.0,
+        -6.0,
+        settled=lambda: bool(seen) and abs(2.0 - seen[-1] ** 3) < 1e-13,
+        narrow=lambda xa, xb: xb - xa < 1e-15,
+        max_steps=100,
+    )
+    assert seen[-1] == pytest.approx(2.0 ** (1 / 3), rel=1e-13)
+    assert steps == len(seen) and steps < 15
+
+
+def test_illinois_stops_where_the_probe_gives_up():
+    from sbwopt.allocation.separable import _illinois
+
+    calls = []
+
+    def probe(x):
+        calls.append(x)
+        return None if len(calls) == 2 else (1.0 - x, x < 1.0)
+
+    out = _illinois(
+        probe, 0.0, 1.0, 3.0, -2.0, settled=lambda: False, narrow=lambda a, b: False, max_steps=50
+    )
+    assert out is None and len(calls) == 2

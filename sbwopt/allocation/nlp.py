@@ -34,12 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .problem import AllocationProblem
+from .problem import AllocationProblem, brake_envelope
 
 __all__ = [
     "NlpSolution",
     "solve_nlp",
-    "lower_convex_envelope",
     "IPOPT_OPTIONS",
     "NLP_TIME_LIMIT_S",
     "NLP_MAX_ITER",
@@ -88,26 +87,10 @@ class NlpSolution:
     converged: bool = True
 
 
-def lower_convex_envelope(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices of the lower convex envelope of the points (x, y), x increasing."""
-    hull: list[int] = []
-    for j in range(len(x)):
-        while len(hull) >= 2:
-            i0, i1 = hull[-2], hull[-1]
-            cross = (x[i1] - x[i0]) * (y[j] - y[i0]) - (y[i1] - y[i0]) * (x[j] - x[i0])
-            if cross <= 0:
-                hull.pop()
-            else:
-                break
-        hull.append(j)
-    return x[hull], y[hull]
-
-
 def _envelope_segments(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
-    xs = np.concatenate([p.seg_lo, p.seg_hi[-1:]])
-    ys = p.brake_current(xs)
-    ys[0] = 0.0
-    ex, ey = lower_convex_envelope(xs, ys)
+    """Intercepts a_q (A) and slopes σ_q (A/(N·m)) of the envelope of the brake's map."""
+    assert p.design.brake is not None
+    ex, ey, _ = brake_envelope(p.design.brake)
     sig = np.diff(ey) / np.diff(ex)
     return ey[:-1] - sig * ex[:-1], sig
 

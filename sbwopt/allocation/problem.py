@@ -30,7 +30,13 @@ from ..design import Design
 from ..errors import UsageError
 from ..trace import Trace
 
-__all__ = ["AllocationProblem", "brake_table", "POLY5_TABLE_POINTS"]
+__all__ = [
+    "AllocationProblem",
+    "brake_table",
+    "brake_envelope",
+    "lower_convex_envelope",
+    "POLY5_TABLE_POINTS",
+]
 
 #: points of the piecewise-linear table that stands for a poly5 brake in optimisation
 POLY5_TABLE_POINTS = 129
@@ -55,6 +61,84 @@ def brake_table(brake) -> tuple[np.ndarray, np.ndarray]:
         keep = np.concatenate([[True], np.diff(tq) > 0])
         cur, tq = cur[keep], tq[keep]
     return tq, cur
+
+
+def _segments(
+    tq: np.ndarray, cur: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Segments of the brake's map from its table (:func:`brake_table`).
+
+    Returns the torque at each segment's start and end (N·m) and the current
+    a + σ·m on it (a in A, σ in A/(N·m)); below a non-zero drag, a first
+    segment of zero current (standstill, held without current).
+    """
+    drag = float(tq[0])
+    sig = np.diff(cur) / np.diff(tq)
+    a = cur[:-1] - sig * tq[:-1]
+    seg_lo, seg_hi = tq[:-1], tq[1:]
+    if drag > 0:  # standstill below the drag: held without current
+        seg_lo = np.concatenate([[0.0], seg_lo])
+        seg_hi = np.concatenate([[drag], seg_hi])
+        a = np.concatenate([[0.0], a])
+        sig = np.concatenate([[0.0], sig])
+    return seg_lo, seg_hi, a, sig
+
+
+def _segment_current(
+    seg_hi: np.ndarray, seg_a: np.ndarray, seg_sigma: np.ndarray, m: np.ndarray
+) -> np.ndarray:
+    """Current (A) of the piecewise-linear map at brake magnitudes m (N·m), never below 0."""
+    k = np.clip(np.searchsorted(seg_hi, m, side="left"), 0, len(seg_hi) - 1)
+    return np.maximum(seg_a[k] + seg_sigma[k] * m, 0.0)
+
+
+def lower_convex_envelope(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of the lower convex envelope of the points (x, y), x increasing.
+
+    A monotone-chain scan: a point is dropped while it lies on or above the
+    chord from its predecessor to the next point.
+    """
+    hull: list[int] = []
+    for j in range(len(x)):
+        while len(hull) >= 2:
+            i0, i1 = hull[-2], hull[-1]
+            cross = (x[i1] - x[i0]) * (y[j] - y[i0]) - (y[i1] - y[i0]) * (x[j] - x[i0])
+            if cross <= 0:
+                hull.pop()
+            else:
+                break
+        hull.append(j)
+    return x[hull], y[hull]
+
+
+def brake_envelope(brake) -> tuple[np.ndarray, np.ndarray, float]:
+    """The lower convex envelope Ĝ of the brake's torque→current map G.
+
+    Parameters
+    ----------
+    brake : MRBrake
+        The brake.
+
+    Returns
+    -------
+    torque_nm, current_a : ndarray
+        Vertices of Ĝ on [0, T_b] (piecewise linear between them, convex,
+        non-decreasing, Ĝ(0) = 0; the off-state drag, if any, is the vertex
+        (drag, 0 A)).
+    ratio : float
+        max over m > 0 of G(m)/Ĝ(m) (1 for a convex map): the true coil power
+        is at most ``ratio**2`` times the envelope's, the a-priori bound of the
+        brake-cost model's error.
+    """
+    seg_lo, seg_hi, a, sig = _segments(*brake_table(brake))
+    xs = np.concatenate([seg_lo, seg_hi[-1:]])
+    ys = _segment_current(seg_hi, a, sig, xs)
+    ys[0] = 0.0
+    ex, ey = lower_convex_envelope(xs, ys)
+    env = np.interp(xs, ex, ey)
+    pos = env > 0
+    ratio = float(np.max(ys[pos] / env[pos])) if np.any(pos) else 1.0
+    return ex, ey, max(ratio, 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,14 +190,7 @@ class AllocationProblem:
             tq, cur = brake_table(b)
             drag = float(tq[0])
             m_lo = np.where(moving, drag, 0.0)
-            sig = np.diff(cur) / np.diff(tq)
-            a = cur[:-1] - sig * tq[:-1]
-            seg_lo, seg_hi = tq[:-1], tq[1:]
-            if drag > 0:  # standstill below the drag: held without current
-                seg_lo = np.concatenate([[0.0], seg_lo])
-                seg_hi = np.concatenate([[drag], seg_hi])
-                a = np.concatenate([[0.0], a])
-                sig = np.concatenate([[0.0], sig])
+            seg_lo, seg_hi, a, sig = _segments(tq, cur)
             m_hi, r_b = float(tq[-1]), float(b.coil_resistance_ohm)
         else:
             m_lo = np.zeros(n)
@@ -184,8 +261,7 @@ class AllocationProblem:
         """Coil current G(m) for brake magnitudes m (N·m), A."""
         if not self.has_brake:
             return np.zeros_like(m)
-        k = np.clip(np.searchsorted(self.seg_hi, m, side="left"), 0, len(self.seg_hi) - 1)
-        return np.maximum(self.seg_a[k] + self.seg_sigma[k] * m, 0.0)
+        return _segment_current(self.seg_hi, self.seg_a, self.seg_sigma, m)
 
     def energy(self, m: np.ndarray, tau_m: np.ndarray) -> float:
         """Total electrical energy E, J."""

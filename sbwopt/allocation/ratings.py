@@ -1,16 +1,85 @@
-"""Rating checks shared by every allocation strategy: is a torque history buildable?"""
+"""Rating checks shared by every allocation strategy: is a torque history buildable?
+
+Each rule is written once here, vectorised over motors, and used both by the
+scalar check of one allocation (:func:`rating_violations`) and by the search's
+batch evaluation of a group of motors sharing one torque history.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
 from ..design import Design
 from ..trace import Trace
 
-__all__ = ["rating_violations", "RATING_RTOL"]
+__all__ = ["rating_violations", "RATING_RTOL", "exceeds", "motor_limits", "motor_loads"]
 
 #: relative slack on ratings, so that a torque computed at the limit counts as within it
 RATING_RTOL = 1e-9
+
+
+def exceeds(value, rating):
+    """Whether ``value`` breaks ``rating``: value > rating·(1 + RATING_RTOL), elementwise.
+
+    An infinite rating (one the catalogue does not give) is never exceeded.
+    """
+    return np.greater(value, np.multiply(rating, 1.0 + RATING_RTOL))
+
+
+def motor_limits(motors: Sequence) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Peak torque (N·m), continuous torque (N·m) and supply voltage (V) per motor.
+
+    A rating the catalogue does not give is ``inf``; the voltage is checked only
+    where both the supply voltage and the back-EMF constant are given.
+    """
+    peak = np.array([m.peak_torque_nm for m in motors], float)
+    cont = np.array(
+        [m.continuous_torque_nm if m.continuous_torque_nm is not None else np.inf for m in motors],
+        float,
+    )
+    volt = np.array(
+        [
+            m.voltage_v if m.voltage_v is not None and m.back_emf_constant is not None else np.inf
+            for m in motors
+        ],
+        float,
+    )
+    return peak, cont, volt
+
+
+def motor_loads(
+    torque_nm: np.ndarray,
+    current_a: np.ndarray,
+    resistance_ohm,
+    back_emf_constant,
+    steer_rate_rad_s: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Peak |τ_m| (N·m), RMS τ_m (N·m) and peak terminal voltage |R·i + K_e·ω| (V).
+
+    Reduced over the last (sample) axis, so a leading motor axis gives one value
+    per motor; a torque history shared by every motor may be one-dimensional.
+
+    Parameters
+    ----------
+    torque_nm : ndarray
+        Motor torque, N·m, shape (n,) or (k, n).
+    current_a : ndarray
+        Motor current, A, shape (n,) or (k, n).
+    resistance_ohm, back_emf_constant : float or ndarray
+        Winding resistance (Ω) and back-EMF constant (V·s/rad; 0 where not given),
+        scalar or shape (k,).
+    steer_rate_rad_s : ndarray
+        Handwheel rate ω, rad/s, shape (n,).
+    """
+    tau = np.asarray(torque_nm)
+    peak = np.max(np.abs(tau), axis=-1)
+    rms = np.sqrt(np.mean(tau * tau, axis=-1))
+    r = np.asarray(resistance_ohm, float)[..., None]
+    ke = np.asarray(back_emf_constant, float)[..., None]
+    volts = np.max(np.abs(r * current_a + ke * steer_rate_rad_s), axis=-1)
+    return peak, rms, volts
 
 
 def rating_violations(
@@ -41,36 +110,38 @@ def rating_violations(
         Empty when every rating holds.
     """
     out: list[str] = []
-    slack = 1.0 + RATING_RTOL
     m = design.motor
-    if m is not None:
-        peak = float(np.max(np.abs(motor_torque_nm))) if motor_torque_nm.size else 0.0
-        if peak > m.peak_torque_nm * slack:
+    if m is not None and motor_torque_nm.size:
+        peak_nm, cont_nm, volt_v = (float(v[0]) for v in motor_limits([m]))
+        peak, rms, vmax = (
+            float(v)
+            for v in motor_loads(
+                motor_torque_nm,
+                motor_current_a,
+                m.resistance_ohm,
+                m.back_emf_constant or 0.0,
+                trace.steer_rate_rad_s,
+            )
+        )
+        if exceeds(peak, peak_nm):
             k = int(np.argmax(np.abs(motor_torque_nm)))
             out.append(
                 f"motor {m.id}: peak torque {peak:.3f} N·m at t = "
                 f"{trace.time_s[k]:.2f} s exceeds its {m.peak_torque_nm:g} N·m rating"
             )
-        if m.continuous_torque_nm is not None:
-            rms = float(np.sqrt(np.mean(motor_torque_nm**2)))
-            if rms > m.continuous_torque_nm * slack:
-                out.append(
-                    f"motor {m.id}: RMS torque {rms:.3f} N·m exceeds its continuous "
-                    f"{m.continuous_torque_nm:g} N·m rating"
-                )
-        ke = m.back_emf_constant
-        if m.voltage_v is not None and ke is not None:
-            volts = np.abs(m.resistance_ohm * motor_current_a + ke * trace.steer_rate_rad_s)
-            vmax = float(volts.max())
-            if vmax > m.voltage_v * slack:
-                out.append(
-                    f"motor {m.id}: terminal voltage {vmax:.2f} V exceeds its "
-                    f"{m.voltage_v:g} V supply"
-                )
+        if exceeds(rms, cont_nm):
+            out.append(
+                f"motor {m.id}: RMS torque {rms:.3f} N·m exceeds its continuous "
+                f"{m.continuous_torque_nm:g} N·m rating"
+            )
+        if exceeds(vmax, volt_v):
+            out.append(
+                f"motor {m.id}: terminal voltage {vmax:.2f} V exceeds its {m.voltage_v:g} V supply"
+            )
     b = design.brake
     if b is not None and brake_current_a.size:
         imax = float(np.max(np.abs(brake_current_a)))
-        if imax > b.max_current_a * slack:
+        if exceeds(imax, b.max_current_a):
             out.append(
                 f"brake {b.id}: current {imax:.3f} A exceeds its {b.max_current_a:g} A maximum"
             )

@@ -28,11 +28,13 @@ certifies how far from the optimum the result can be (``duality_gap_j``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from .problem import AllocationProblem
+from .ratings import exceeds
 
 __all__ = [
     "SeparableSolution",
@@ -319,6 +321,76 @@ def _fill_gap(p: AllocationProblem, cheap, accurate):
     return m, t
 
 
+def _illinois(
+    probe: Callable[[float], tuple[float, bool] | None],
+    xa: float,
+    fa: float,
+    xb: float,
+    fb: float,
+    *,
+    settled: Callable[[], bool],
+    narrow: Callable[[float, float], bool],
+    max_steps: int,
+    count: int = 0,
+    bisect_every: int = 0,
+) -> int | None:
+    """Safeguarded regula falsi (Illinois variant) on a bracket [xa, xb].
+
+    f is positive at ``xa`` and not positive at ``xb``.  Each step tries the
+    secant point of (xa, fa), (xb, fb) — a bisection where it falls outside the
+    bracket or on every ``bisect_every``-th step — and replaces the end on its
+    side; the kept end's value is halved when the same end is replaced twice in
+    a row, so the bracket shrinks from both sides.
+
+    Parameters
+    ----------
+    probe : callable
+        ``probe(x) -> (f(x), above)``, ``above`` true where x replaces ``xa``;
+        None to abandon the search.  The caller keeps what it needs of each probe.
+    xa, fa, xb, fb : float
+        The bracket's ends and f there.
+    settled : callable
+        Checked before each step: true when the current ``xb`` end is good enough.
+    narrow : callable
+        ``narrow(xa, xb)``, checked before each step: true when the bracket is
+        too narrow to go on.
+    max_steps : int
+        At most this many probes.
+    count : int
+        Steps counted before this search (for ``bisect_every``).
+    bisect_every : int
+        Bisect on every step whose count is a multiple of it (0: never).
+
+    Returns
+    -------
+    int or None
+        ``count`` plus the probes made; None where ``probe`` abandoned the search.
+    """
+    side = 0
+    for _ in range(max_steps):
+        if narrow(xa, xb) or settled():
+            break
+        count += 1
+        x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
+        if not (xa < x < xb) or (bisect_every and count % bisect_every == 0):
+            x = 0.5 * (xa + xb)
+        out = probe(x)
+        if out is None:
+            return None
+        fx, above = out
+        if above:
+            xa, fa = x, fx
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            xb, fb = x, fx
+            if side == 1:
+                fa *= 0.5
+            side = 1
+    return count
+
+
 def solve_separable(
     p: AllocationProblem, mu_hint: float | None = None, _nu: float = 0.0
 ) -> SeparableSolution:
@@ -402,29 +474,33 @@ def solve_separable(
             lo_sol, lo_pi = (m0, t0), p.pi(m0, t0)
     # safeguarded regula falsi (Illinois) on x = log μ, f = log PI − log budget
     if lo_mu > 0.0:
-        xa, xb = np.log(lo_mu), np.log(hi_mu)
-        fa, fb = np.log(lo_pi) - np.log(budget), np.log(max(hi_pi, 1e-300)) - np.log(budget)
-        side = 0
-        while it < _MAX_ITER and (xb - xa) > 1e-13 * max(1.0, abs(xb)):
-            if hi_pi >= budget * (1 - _PI_RTOL):
-                break
-            it += 1
-            x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
-            if not (xa < x < xb) or (it % 4 == 0):
-                x = 0.5 * (xa + xb)
-            sol = solve_for_multiplier(p, float(np.exp(x)), prep)
+
+        def probe(x: float) -> tuple[float, bool]:
+            nonlocal lo_sol, lo_pi, hi_sol, hi_pi, hi_mu
+            mu_x = float(np.exp(x))
+            sol = solve_for_multiplier(p, mu_x, prep)
             val = p.pi(*sol)
-            fx = np.log(max(val, 1e-300)) - np.log(budget)
-            if val > budget:
-                xa, fa, lo_sol, lo_pi = x, fx, sol, val
-                if side == -1:
-                    fb *= 0.5
-                side = -1
+            above = val > budget
+            if above:
+                lo_sol, lo_pi = sol, val
             else:
-                xb, fb, hi_sol, hi_pi, hi_mu = x, fx, sol, val, float(np.exp(x))
-                if side == 1:
-                    fa *= 0.5
-                side = 1
+                hi_sol, hi_pi, hi_mu = sol, val, mu_x
+            return np.log(max(val, 1e-300)) - np.log(budget), above
+
+        it_done = _illinois(
+            probe,
+            np.log(lo_mu),
+            np.log(lo_pi) - np.log(budget),
+            np.log(hi_mu),
+            np.log(max(hi_pi, 1e-300)) - np.log(budget),
+            settled=lambda: hi_pi >= budget * (1 - _PI_RTOL),
+            narrow=lambda xa, xb: not ((xb - xa) > 1e-13 * max(1.0, abs(xb))),
+            max_steps=_MAX_ITER - it,
+            count=it,
+            bisect_every=4,
+        )
+        assert it_done is not None
+        it = it_done
     m, t = hi_sol
     bound = dual(hi_mu, hi_sol)
     if lo_mu > 0.0:
@@ -454,7 +530,7 @@ def solve_separable_rms(p: AllocationProblem) -> SeparableSolution | None:
     sol0 = solve_separable(p)
     if not sol0.pi_budget_met:
         return None
-    if rms(sol0) <= limit * (1 + 1e-9):
+    if not exceeds(rms(sol0), limit):  # within the rating check's tolerance
         return sol0
     nu_scale = p.n * float(np.median(p.w)) * max(p.alpha, 1e-12)
     lo_nu, lo_r = 0.0, rms(sol0)
@@ -477,28 +553,26 @@ def solve_separable_rms(p: AllocationProblem) -> SeparableSolution | None:
         lo_r = rms(solve_separable(p, _nu=lo_nu))
         if lo_r <= limit:
             return hi_sol
-    xa, xb = np.log(lo_nu), np.log(hi_nu)
-    fa, fb = np.log(lo_r / limit), np.log(max(hi_r, 1e-300) / limit)
-    side = 0
-    for _ in range(60):
-        if hi_r >= limit * (1 - 1e-9) or xb - xa < 1e-12:
-            break
-        x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
-        if not (xa < x < xb):
-            x = 0.5 * (xa + xb)
+
+    def probe(x: float) -> tuple[float, bool] | None:
+        nonlocal hi_sol, hi_r
         sol = solve_separable(p, mu_hint=hi_sol.multiplier, _nu=float(np.exp(x)))
         if not sol.pi_budget_met:
             return None
         r = rms(sol)
-        fx = np.log(max(r, 1e-300) / limit)
-        if r > limit:
-            xa, fa = x, fx
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            xb, fb, hi_sol, hi_r = x, fx, sol, r
-            if side == 1:
-                fa *= 0.5
-            side = 1
-    return hi_sol
+        above = r > limit
+        if not above:
+            hi_sol, hi_r = sol, r
+        return np.log(max(r, 1e-300) / limit), above
+
+    found = _illinois(
+        probe,
+        np.log(lo_nu),
+        np.log(lo_r / limit),
+        np.log(hi_nu),
+        np.log(max(hi_r, 1e-300) / limit),
+        settled=lambda: hi_r >= limit * (1 - 1e-9),
+        narrow=lambda xa, xb: xb - xa < 1e-12,
+        max_steps=60,
+    )
+    return None if found is None else hi_sol

@@ -31,8 +31,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import Field, model_validator
 
-from .._validation import StrictModel
-from .base import Component, FiniteFloat, PositiveFloat
+from .._validation import FiniteFloat, PositiveFloat, StrictModel
+from .base import Component
 
 __all__ = ["BrakeCurve", "MRBrake", "POLY5_DEGREE", "MAX_CURRENT_A", "MAX_TORQUE_NM"]
 

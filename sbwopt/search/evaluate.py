@@ -30,6 +30,7 @@ import numpy as np
 from ..allocation import allocate_optimal
 from ..allocation.heuristic import heuristic_result, passive_share
 from ..allocation.nlp import FAILED_PREFIX
+from ..allocation.ratings import exceeds, motor_limits, motor_loads
 from ..allocation.result import NON_FINITE
 from ..design import Design
 from ..errors import SolverError, UsageError
@@ -195,21 +196,11 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
     mass0 = sum(p.mass_kg for p in (spring, brake) if p is not None)
     kt = np.array([m.torque_constant_nm_per_a for m in motors])
     res = np.array([m.resistance_ohm for m in motors])
-    peak = np.array([m.peak_torque_nm for m in motors])
-    cont = np.array(
-        [m.continuous_torque_nm if m.continuous_torque_nm is not None else np.inf for m in motors]
-    )
-    volt = np.array(
-        [
-            m.voltage_v if m.voltage_v is not None and m.back_emf_constant is not None else np.inf
-            for m in motors
-        ]
-    )
+    peak, cont, volt = motor_limits(motors)
     ke = np.array([m.back_emf_constant or 0.0 for m in motors])
     per_trace_without: list[Metrics] = []  # the design without a motor
     per_trace_with: list[list[Metrics]] = []  # per trace, per motor
     broken = np.zeros(len(motors), bool)
-    slack = 1.0 + 1e-9
     for tr, sh in zip(traces, shares, strict=True):
         zeros = np.zeros(tr.n)
         r_brake = brake.coil_resistance_ohm if brake is not None else 0.0
@@ -237,21 +228,16 @@ def _heuristic_group(spring, brake, pairs, traces, weights) -> list[DesignEvalua
             brake_resistance_ohm=r_brake,
         )
         r = sh.motor_torque_nm
-        r_abs = np.abs(r)
-        r_peak = float(r_abs.max())
         r2 = trapezoid(r * r, tr.dt_s)
-        rms = float(np.sqrt(np.mean(r * r)))
-        srt = np.sort(r_abs)
+        srt = np.sort(np.abs(r))
         on = 100.0 * (tr.n - np.searchsorted(srt, ON_CURRENT_A * kt, side="right")) / tr.n
         e_m = res / kt**2 * r2
-        v_max = np.max(
-            np.abs(
-                res[:, None] * (r[None, :] / kt[:, None])
-                + ke[:, None] * tr.steer_rate_rad_s[None, :]
-            ),
-            axis=1,
+        # one torque history for every motor: peak and RMS once, the voltage per motor
+        r_peak_a, rms_a, v_max = motor_loads(
+            r, r[None, :] / kt[:, None], res, ke, tr.steer_rate_rad_s
         )
-        broken |= (r_peak > peak * slack) | (rms > cont * slack) | (v_max > volt * slack)
+        r_peak, rms = float(r_peak_a), float(rms_a)
+        broken |= exceeds(r_peak, peak) | exceeds(rms, cont) | exceeds(v_max, volt)
         base_d = with_m.to_dict()
         rows = []
         for j in range(len(motors)):
