@@ -302,10 +302,14 @@ def _quantity(text: str, unit: str, where: str) -> float:
     try:
         factor = float(registry().Quantity(1.0, source).to(_unit(unit)).magnitude)
     except DimensionalityError:
+        fix = f"give a value in units of {unit}"
+        if re.search(r"\b(oz|ounce)\b", text) and "N" in unit:
+            # datasheets write oz-in for ounce-force inches; pint's oz is a mass
+            fix = f"pint's oz is a mass: write ounce-force as ozf, e.g. '18 ozf*in' ({fix})"
         raise InputFileError(
             f"quantity {excerpt(text)} has units {source:~}, which cannot be converted to {unit}",
             where,
-            f"give a value in units of {unit}",
+            fix,
         ) from None
     except Exception as exc:  # offset units in products and the like
         raise _refuse(f"cannot parse quantity ({type(exc).__name__})", text, unit, where) from None

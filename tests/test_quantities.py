@@ -204,3 +204,10 @@ def test_excerpt_is_short_and_plain():
     big = {"k": ["x" * 1000] * 1000}
     assert len(excerpt(big)) <= 60
     assert len(excerpt("y" * 10_000)) <= 60 and excerpt("y" * 10_000).startswith("'yyy")
+
+
+def test_ounce_inches_of_torque_are_ounce_force_inches():
+    # 1 ozf·in = 0.27801385 N (ounce-force) × 0.0254 m = 7.0615518e-3 N·m
+    assert to_si("18 ozf*in", "N*m", "k") == pytest.approx(18 * 7.0615518e-3, rel=1e-7)
+    with pytest.raises(InputFileError, match=r"pint's oz is a mass: write ounce-force as ozf"):
+        to_si("18 oz*in", "N*m", "k")

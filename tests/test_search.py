@@ -288,3 +288,19 @@ def test_the_thesis_study_says_how_its_problems_carry_the_thesis_power_flow(
     assert "Power flow of these problems against the thesis" in (out / "report.html").read_text()
     # a study on other problems says nothing about the thesis's power flow
     assert thesis_power_flow(load_study(hand_study)) is None
+
+
+def test_an_unknown_design_is_refused_before_any_evaluation(root, tmp_path, guarded_cli):
+    out = tmp_path / "t"
+    res = guarded_cli(
+        [
+            "pareto",
+            root / "studies/thesis.yaml",
+            "--out",
+            out,
+            "--design",
+            "spring-0.102+BN34-35EN-01L",
+        ]
+    )
+    res.assert_one_line_error("--design", "did you mean 'spring-0.102+BN34-35EN-01LH'")
+    assert not out.exists()  # nothing evaluated, no folder made

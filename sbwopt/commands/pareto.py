@@ -62,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
 
         check_scheduler_address(args.scheduler, "--scheduler")
     study = load_study(args.study)
+    if args.design is not None:
+        _check_design(study, args.design)
     t_start = time.perf_counter()
     with OutputFolder(study, args.out) as folder:
         res = run_search(
@@ -133,3 +135,26 @@ def thesis_power_flow(study) -> str | None:
     return fidelity(
         thesis_tables(traces=dict(sorted(by_speed.items())), catalog=study.catalog)
     ).verdict()
+
+
+def _check_design(study, design_id: str) -> None:
+    """Refuse a ``--design`` outside the study's design space before anything is evaluated."""
+    from .._suggest import close_matches
+    from ..errors import SbwoptError, UsageError
+    from ..search.space import DesignSpace
+
+    space = DesignSpace.from_study(study)
+    try:
+        space.index_of(design_id)
+    except SbwoptError:
+        close = close_matches(design_id, [d.design_id for d in space], n=3, cutoff=0.6)
+        fix = (
+            ("did you mean " + ", ".join(repr(c) for c in close) + "?")
+            if close
+            else (
+                "give a design_id of the study: its part ids joined by '+', spring, brake, motor"
+            )
+        )
+        raise UsageError(
+            f"design {design_id[:60]!r} is not in the study's design space", "--design", fix
+        ) from None
