@@ -141,6 +141,7 @@ def _peak(a: np.ndarray) -> float:
     return float(np.max(np.abs(a))) if a.size else 0.0
 
 
+@np.errstate(over="ignore", invalid="ignore")  # overflow gives inf: callers check finiteness
 def compute_metrics(
     torque_req_nm: np.ndarray,
     spring_torque_nm: np.ndarray,
@@ -172,35 +173,6 @@ def compute_metrics(
     cost_usd, mass_kg : float
         Totals over the parts present.
     """
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow gives inf: checked by callers
-        return _metrics(
-            torque_req_nm,
-            spring_torque_nm,
-            brake_torque_nm,
-            motor_torque_nm,
-            brake_current_a,
-            motor_current_a,
-            dt_s,
-            brake_resistance_ohm,
-            motor_resistance_ohm,
-            cost_usd,
-            mass_kg,
-        )
-
-
-def _metrics(
-    torque_req_nm,
-    spring_torque_nm,
-    brake_torque_nm,
-    motor_torque_nm,
-    brake_current_a,
-    motor_current_a,
-    dt_s,
-    brake_resistance_ohm,
-    motor_resistance_ohm,
-    cost_usd,
-    mass_kg,
-) -> Metrics:
     sbw = spring_torque_nm + brake_torque_nm + motor_torque_nm
     err = torque_req_nm - sbw
     p_b = brake_resistance_ohm * brake_current_a**2

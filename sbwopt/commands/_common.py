@@ -11,6 +11,7 @@ from typing import Any
 from ..errors import UsageError
 
 __all__ = [
+    "add_catalog_flags",
     "add_design_flags",
     "design_from_args",
     "parse_rate",
@@ -85,8 +86,8 @@ def check_range(
     return v
 
 
-def add_design_flags(p: argparse.ArgumentParser) -> None:
-    """Add ``--catalog``, ``--kind``, ``--spring``/``--spring-rate``, ``--brake``, ``--motor``."""
+def add_catalog_flags(p: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """Add ``--catalog`` (repeatable) and ``--kind`` to a parser or an argument group."""
     p.add_argument(
         "--catalog",
         action="append",
@@ -99,6 +100,11 @@ def add_design_flags(p: argparse.ArgumentParser) -> None:
         choices=("motor", "brake", "spring"),
         help="kind of the entries of CSV catalogues whose name does not say it",
     )
+
+
+def add_design_flags(p: argparse.ArgumentParser) -> None:
+    """Add ``--catalog``, ``--kind``, ``--spring``/``--spring-rate``, ``--brake``, ``--motor``."""
+    add_catalog_flags(p)
     g = p.add_mutually_exclusive_group()
     g.add_argument("--spring", metavar="ID", help="spring id from the catalogue")
     g.add_argument(

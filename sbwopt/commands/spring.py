@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import UsageError
+from ._common import add_catalog_flags
 
 HELP = "fit the linear spring rate to one or more traces (over-torque-weighted QP)"
 
@@ -54,18 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="minimise the optimal allocation's electrical energy over the rate "
         "(needs --catalog and --brake and/or --motor)",
     )
-    g.add_argument(
-        "--catalog",
-        action="append",
-        default=[],
-        metavar="CAT",
-        help="component catalogue (YAML or CSV); repeat for several",
-    )
-    g.add_argument(
-        "--kind",
-        choices=("motor", "brake", "spring"),
-        help="kind of the entries of CSV catalogues whose name does not say it",
-    )
+    add_catalog_flags(g)
     g.add_argument("--brake", metavar="ID", help="MR brake id from the catalogue")
     g.add_argument("--motor", metavar="ID", help="motor id from the catalogue")
     g.add_argument(
