@@ -10,7 +10,9 @@ ranges of the thesis's and the real-parts catalogue's parts (benchmark data, not
     python benchmarks/bench_search.py --scaling            # 10^3 .. 10^5 designs, heuristic
 
 Each time is the median of ``--repeat`` runs of the command in a fresh output
-folder, outputs and report included, 2 worker processes.
+folder, outputs and report included, 2 worker processes.  ``bench_growth.py``
+takes the same catalogue on to 10^6 designs, with peak memory and a fitted
+power law.
 """
 
 from __future__ import annotations

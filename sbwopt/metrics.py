@@ -42,6 +42,9 @@ __all__ = [
     "supply_energy_j",
     "compute_metrics",
     "aggregate_metrics",
+    "MEAN_METRICS",
+    "SAME_METRICS",
+    "RMS_METRICS",
 ]
 
 #: a part counts as "on" in a sample when |i| exceeds this, A
@@ -127,18 +130,23 @@ def _rebuild_metrics(values: dict[str, float]) -> Metrics:
     return Metrics(**values)
 
 
-#: how each metric aggregates over traces
-_MEAN = {
-    "pi_nm2",
-    "energy_j",
-    "supply_energy_j",
-    "motor_energy_j",
-    "brake_energy_j",
-    "brake_on_pct",
-    "motor_on_pct",
-}
-_SAME = {"cost_usd", "mass_kg", "backlash_deg"}
-_RMS = {"rms_motor_torque_nm"}
+#: how each metric aggregates over traces: weighted means (the rest are maxima, but for
+#: :data:`SAME_METRICS`, the design's own values, and :data:`RMS_METRICS`)
+MEAN_METRICS = frozenset(
+    {
+        "pi_nm2",
+        "energy_j",
+        "supply_energy_j",
+        "motor_energy_j",
+        "brake_energy_j",
+        "brake_on_pct",
+        "motor_on_pct",
+    }
+)
+#: metrics of the design itself, the same on every trace
+SAME_METRICS = frozenset({"cost_usd", "mass_kg", "backlash_deg"})
+#: metrics aggregated as a weighted root mean square
+RMS_METRICS = frozenset({"rms_motor_torque_nm"})
 
 
 def trapezoid(y: np.ndarray, dt_s: float) -> float:
@@ -368,15 +376,15 @@ def aggregate_metrics(items: Sequence[Metrics], weights: Sequence[float] | None 
     out: dict[str, float] = {}
     for name in METRIC_NAMES:
         vals = np.array([getattr(m, name) for m in items], dtype=float)
-        if name in _MEAN:
+        if name in MEAN_METRICS:
             out[name] = _weighted_mean(w, vals)
-        elif name in _RMS:
+        elif name in RMS_METRICS:
             top = float(np.max(np.abs(vals)))  # scaled by the largest: no overflow in v²
             if np.isfinite(top) and top > 0:
                 out[name] = top * float(np.sqrt(_weighted_mean(w, (vals / top) ** 2)))
             else:
                 out[name] = float(np.sqrt(_weighted_mean(w, vals**2)))
-        elif name in _SAME:
+        elif name in SAME_METRICS:
             out[name] = float(vals[0])
         else:
             out[name] = float(vals.max())

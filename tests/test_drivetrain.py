@@ -737,3 +737,133 @@ def test_study_handwheel_inertia_reaches_every_design(tmp_path, root):
         with pytest.raises(SbwoptError, match="allocation.handwheel_inertia_kg_m2") as err:
             load_study(tmp_path / "s.yaml")
         assert words in str(err.value)
+
+
+# ------------------------------------------------------------ the brake's rotor inertia
+def test_brake_rotor_inertia_is_felt_by_hand(simple_parts):
+    """A brake alone cannot cancel its rotor's inertia: on a ramp (α = 2 rad/s², ω > 0) with
+    τ_req = 0 the driver feels J_b·α and nothing else (the brake rests, its drag is 0)."""
+    _, brake, _ = simple_parts
+    heavy = brake.model_copy(update={"rotor_inertia_kg_m2": 0.01})
+    tr = _ramp_trace(0.0)
+    for strategy, pi in (("heuristic", None), ("optimal", 0.0)):
+        from sbwopt import allocate
+
+        r = allocate(Design(brake=heavy), tr, strategy, pi)
+        np.testing.assert_allclose(r.sbw_torque_nm, 0.02, rtol=1e-12)
+        assert r.metrics.pi_nm2 == pytest.approx(0.02**2, rel=1e-12)
+        assert not r.brake_current_a.any()
+        # without the inertia the same design renders the zero demand exactly
+        assert allocate(Design(brake=brake), tr, strategy, pi).metrics.pi_nm2 == 0.0
+
+
+def test_brake_rotor_inertia_is_reflected_through_its_stage(simple_parts):
+    """N_b²·J_rotor at the handwheel: a 3:1 stage makes a rotor of J look like 9·J, the same
+    as a direct brake of rotor 9·J, and the motor of a hybrid cancels it (PI 0 on a ramp)."""
+    from sbwopt import allocate
+
+    _, brake, motor = simple_parts
+    stage = Transmission(id="b3", ratio=3.0, efficiency=1.0)
+    geared = Design(
+        brake=brake.model_copy(update={"rotor_inertia_kg_m2": 1e-3}), brake_transmission=stage
+    )
+    direct = Design(brake=brake.model_copy(update={"rotor_inertia_kg_m2": 9e-3}))
+    tr = _ramp_trace(0.0)
+    a = allocate(geared, tr)
+    b = allocate(direct, tr)
+    np.testing.assert_allclose(a.sbw_torque_nm, 9e-3 * 2.0, rtol=1e-12)
+    np.testing.assert_allclose(a.sbw_torque_nm, b.sbw_torque_nm, rtol=1e-12)
+    # a hybrid: the motor pushes −J·α so the driver feels the zero demand
+    hybrid = Design(brake=brake.model_copy(update={"rotor_inertia_kg_m2": 9e-3}), motor=motor)
+    for strategy, pi in (("heuristic", None), ("optimal", 0.0)):
+        r = allocate(hybrid, tr, strategy, pi)
+        assert r.metrics.pi_nm2 == pytest.approx(0.0, abs=1e-20)
+        np.testing.assert_allclose(r.motor_torque_nm, -0.018, rtol=1e-9)
+
+
+def test_brake_rotor_inertia_in_the_search_equals_allocate(simple_parts):
+    """The search's group evaluation (vectorised over motors) sees the brake's inertia as
+    allocate() does."""
+    from sbwopt import allocate
+    from sbwopt.search.evaluate import AllocationSpec, evaluate_group
+
+    spring, brake, motor = simple_parts
+    heavy = brake.model_copy(update={"rotor_inertia_kg_m2": 4e-3})
+    tr = _hand_trace()
+    spec = AllocationSpec(strategy="heuristic")
+    (ev,) = evaluate_group(spring, heavy, [motor], [0], [tr], [1.0], spec)
+    want = allocate(Design(spring=spring, brake=heavy, motor=motor), tr)
+    for name, value in want.metrics.to_dict().items():
+        assert ev.metrics[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    assert ev.metrics["energy_j"] != pytest.approx(
+        allocate(Design(spring=spring, brake=brake, motor=motor), tr).metrics.energy_j, rel=1e-6
+    )
+
+
+def test_brake_rotor_inertia_out_of_range_is_refused(simple_parts):
+    from pydantic import ValidationError
+
+    _, brake, _ = simple_parts
+    data = brake.model_dump()
+    data["rotor_inertia_kg_m2"] = -1e-3
+    with pytest.raises(ValidationError, match="rotor_inertia_kg_m2"):
+        MRBrake(**data)
+
+
+def test_brake_rotor_inertia_under_lag_is_felt_too(simple_parts):
+    """The lagged heuristic carries the brake path's inertia like the lag-free one: on the ramp
+    with τ_req = 0 the brake rests and the driver feels J_b·α = 0.02 N·m."""
+    from sbwopt import allocate
+
+    _, brake, _ = simple_parts
+    heavy = brake.model_copy(update={"rotor_inertia_kg_m2": 0.01, "response_time_s": 0.05})
+    r = allocate(Design(brake=heavy), _ramp_trace(0.0), brake_lag=True)
+    np.testing.assert_allclose(r.sbw_torque_nm, 0.02, rtol=1e-12)
+
+
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    seed=st.integers(0, 10_000),
+    ratio=st.floats(1.0, 8.0),
+    eta=st.floats(0.5, 1.0),
+    eta_drive=st.floats(0.3, 1.0),
+    standby=st.floats(0.0, 2.0),
+    strategy=st.sampled_from(["heuristic", "optimal"]),
+)
+def test_supply_energy_is_at_least_copper_where_no_drive_regenerates(
+    simple_parts, seed, ratio, eta, eta_drive, standby, strategy
+):
+    """supply_energy_j ≥ energy_j holds wherever no motor sample returns power (the driver
+    never back-drives the motor): each sample's draw R·i² − K_e·ω_m·i is then at least its
+    copper loss, and the drives' efficiency ≤ 1 and standby ≥ 0 only add.  Checked on the
+    result's own time series, with the back-driven samples, where the inequality may fail by
+    design (docs/drivetrain.md), bounded by the work the driver puts in."""
+    from sbwopt import allocate
+
+    _, brake, _ = simple_parts
+    rng = np.random.default_rng(seed)
+    n = 60
+    omega = rng.normal(0.0, 3.0, n)
+    theta = np.cumsum(omega) * 0.01
+    tau = rng.normal(0.0, 1.0, n)
+    tr = make_trace(theta, omega, tau, dt=0.01)
+    motor = _rated_motor().model_copy(
+        update={"drive_efficiency": eta_drive, "standby_power_w": standby, "voltage_v": None}
+    )
+    brake = brake.model_copy(update={"drive_efficiency": eta_drive})
+    stage = Transmission(id="g", ratio=ratio, efficiency=eta)
+    d = Design(brake=brake, motor=motor, transmission=stage)
+    pi = None if strategy == "heuristic" else 1e-2
+    r = allocate(d, tr, strategy, pi)
+    i = np.asarray(r.motor_current_a)
+    mech = motor.emf_constant_v_s_per_rad * ratio * omega * i  # power into the motor, W
+    w = np.full(n, 0.01)
+    w[[0, -1]] *= 0.5
+    absorbed = float(np.dot(w, np.maximum(mech, 0.0)))
+    m = r.metrics
+    # in general: the supply is short of the copper by at most the work absorbed
+    assert m.supply_energy_j >= m.energy_j - absorbed - 1e-12 * (1 + m.energy_j)
+    if absorbed == 0.0:
+        assert m.supply_energy_j >= m.energy_j * (1 - 1e-12)

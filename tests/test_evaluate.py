@@ -154,7 +154,7 @@ def test_heuristic_group_with_transmissions_equals_one_by_one(setting, brake_sta
     g2 = Transmission(id="G2", ratio=2.0, efficiency=1.0, input_inertia_kg_m2=1e-5, mass_kg=0.2)
     m25, m35 = cat.motor("BN34-25EN-01LH"), cat.motor("BN34-35EN-01LH")
     # a direct motor with a lossy drive and standby power (the vectorised path's supply
-    # energy), and one with rotor inertia (allocated on its own, like the geared ones)
+    # energy), and one with rotor inertia (vectorised with the geared ones)
     lossy = Motor(
         id="lossy",
         peak_torque_nm=9.0,
@@ -244,3 +244,205 @@ def test_group_with_a_handwheel_inertia_equals_one_by_one(setting, strategy):
         assert ev.rated == all(r.feasible for r in results)
         assert ev.metrics["pi_nm2"] != ev0.metrics["pi_nm2"]  # the rim changes the allocation
     assert [e.metrics["backlash_deg"] for e in got] == [0.0, 0.0, 0.25, 0.0]
+
+
+def _reference(design, traces, weights):
+    """What allocating a design alone on every problem gives: metrics, statuses, sentences."""
+    from sbwopt.allocation import allocate
+
+    results = [allocate(design, tr, "heuristic") for tr in traces]
+    metrics = aggregate_metrics([r.metrics for r in results], weights).to_dict()
+    statuses = tuple(r.status for r in results)
+    violations = tuple(
+        f"{tr.name}: {v}" for tr, r in zip(traces, results, strict=True) for v in r.violations
+    )
+    return metrics, statuses, violations, all(r.feasible for r in results)
+
+
+def _rating_breakers():
+    """Motors and transmissions that each break one rating on the thesis runs."""
+    from sbwopt.components import Transmission
+    from sbwopt.search.space import Drive
+
+    def motor(name, **kw):
+        base = dict(
+            peak_torque_nm=9.0,
+            torque_constant_nm_per_a=0.06,
+            resistance_ohm=0.2,
+            mass_kg=1.0,
+            cost_usd=10.0,
+        )
+        base.update(kw)
+        return Motor(id=name, **base)
+
+    ok = motor("ok")
+    small = motor("small-peak", peak_torque_nm=0.3)
+    hot = motor("hot", continuous_torque_nm=0.2)
+    low_v = motor("low-volt", voltage_v=0.5)
+    all_three = motor("all-three", peak_torque_nm=0.3, continuous_torque_nm=0.2, voltage_v=0.5)
+    heavy = motor("heavy", rotor_inertia_kg_m2=2e-4, continuous_torque_nm=0.1)
+    weak_out = Transmission(id="weak-out", ratio=3.0, efficiency=0.9, max_output_torque_nm=0.4)
+    weak_rms = Transmission(
+        id="weak-rms", ratio=2.0, efficiency=1.0, friction_nm=0.05, continuous_output_torque_nm=0.1
+    )
+    unit = Transmission(
+        id="unit", ratio=1.0, efficiency=1.0, max_output_torque_nm=0.4, backlash_deg=0.5
+    )
+    return [
+        None,
+        ok,
+        small,
+        hot,
+        low_v,
+        all_three,
+        heavy,
+        Drive(ok, weak_out),
+        Drive(ok, weak_rms),
+        Drive(small, weak_out),
+        Drive(ok, unit),
+    ]
+
+
+@pytest.mark.parametrize(
+    "parts",
+    [(None, None), ("spring-0.102", None), (None, "brake"), ("spring-0.102", "geared-brake")],
+)
+def test_vectorised_ratings_and_messages_equal_one_by_one(setting, parts):
+    """Every rating broken in turn (peak, RMS, voltage, a transmission's output peak and RMS,
+    several at once), direct and geared, with and without spring and brake: the group gives
+    each design the metrics (1e-9 relative), statuses, sentences and ``rated`` of allocating
+    it alone."""
+    from sbwopt.components import Transmission
+    from sbwopt.search.space import Drive, design_of
+
+    cat, traces, _ = setting
+    weights = [2.0, 1.0]
+    spring = cat.spring(parts[0]) if parts[0] else None
+    brake = None
+    if parts[1] == "brake":
+        brake = cat.brake("LORD-RD-2069-01")
+    elif parts[1] == "geared-brake":
+        g = Transmission(id="Gb", ratio=2.0, efficiency=0.95, friction_nm=0.03)
+        brake = Drive(cat.brake("LORD-RD-2069-01"), g)
+    options = _rating_breakers()
+    got = evaluate_group(
+        spring, brake, options, range(len(options)), traces, weights, AllocationSpec("heuristic")
+    )
+    pairs = [o for o in options if not (spring is None and brake is None and o is None)]
+    assert len(got) == len(pairs)
+    broken = 0
+    for ev, option in zip(got, pairs, strict=True):
+        design = design_of(spring, brake, option)
+        metrics, statuses, violations, rated = _reference(design, traces, weights)
+        for name in METRIC_NAMES:
+            assert ev.metrics[name] == pytest.approx(metrics[name], rel=1e-9, abs=1e-15), name
+        assert ev.statuses == statuses
+        assert ev.violations == violations, design.design_id
+        assert ev.rated == rated
+        broken += not rated
+    assert broken >= 6  # the breakers do break their ratings
+    kinds = " ".join(v for ev in got for v in ev.violations)
+    for fragment in (
+        "peak torque",
+        "RMS torque",
+        "terminal voltage",
+        "output torque",
+        "RMS output",
+    ):
+        assert fragment in kinds
+
+
+def test_a_non_finite_design_in_a_group_says_so_like_one_by_one(setting):
+    """A motor built without validation with K_t = 1e-300 N·m/A: i = τ/K_t ~ 1e300 A and R·i²
+    overflows to inf, so its record says ``non_finite`` and names the metrics as allocating it
+    alone does; the group's other designs keep their ``ok``."""
+    cat, traces, _ = setting
+    tr = traces[0]
+    tiny = Motor.model_construct(
+        id="tiny-kt",
+        peak_torque_nm=1e308,
+        torque_constant_nm_per_a=1e-300,
+        resistance_ohm=1.0,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
+    brake = cat.brake("LORD-RD-2069-01")
+    options = [None, tiny, cat.motor("BN34-25EN-01LH")]
+    got = evaluate_group(None, brake, options, range(3), [tr], [1.0], AllocationSpec("heuristic"))
+    for ev, motor in zip(got, options, strict=True):
+        metrics, statuses, violations, rated = _reference(
+            Design(brake=brake, motor=motor), [tr], [1.0]
+        )
+        assert ev.statuses == statuses
+        assert ev.violations == violations
+        assert ev.rated == rated
+        for name in METRIC_NAMES:
+            assert ev.metrics[name] == pytest.approx(metrics[name], rel=1e-9, nan_ok=True), name
+    assert got[1].statuses == ("non_finite",) and not got[1].rated
+    assert "is not a finite number" in got[1].violations[-1]
+    assert got[0].statuses == got[2].statuses == ("ok",)
+
+
+def test_metric_arrays_aggregate_as_aggregate_metrics():
+    """Weighted means, the weighted RMS, maxima and the design's own cost, mass and backlash,
+    for random metrics with a zero weight, a zero RMS row, an inf and a NaN: the array
+    aggregation equals aggregate_metrics design by design."""
+    from sbwopt.metrics import Metrics
+    from sbwopt.search.evaluate import aggregate_metric_arrays
+
+    rng = np.random.default_rng(3)
+    values = rng.uniform(0.0, 5.0, size=(6, 4, len(METRIC_NAMES)))
+    rms = METRIC_NAMES.index("rms_motor_torque_nm")
+    values[1, :, rms] = 0.0
+    values[2, 1, METRIC_NAMES.index("energy_j")] = np.inf
+    values[3, 2, METRIC_NAMES.index("peak_motor_torque_nm")] = np.nan
+    values[4, 3, rms] = np.inf
+    values[5, 0, rms] = 1e300  # the scaled RMS must not overflow
+    for weights in ([1.0, 0.0, 2.0, 0.5], [1.0, 1.0, 1.0, 1.0]):
+        got = aggregate_metric_arrays(values, weights)
+        for k in range(values.shape[0]):
+            items = [Metrics(**dict(zip(METRIC_NAMES, row, strict=True))) for row in values[k]]
+            want = aggregate_metrics(items, weights)
+            for j, name in enumerate(METRIC_NAMES):
+                assert got[k, j] == pytest.approx(want[name], rel=1e-13, nan_ok=True), (k, name)
+    with pytest.raises(ValueError):
+        aggregate_metric_arrays(values, [1.0, -1.0, 1.0, 1.0])
+
+
+def test_a_group_reports_progress_per_chunk_with_the_same_results(setting, monkeypatch):
+    """With chunks of 16 motors (the least), a group of 42 options reports 16, 16, 10
+    designs as they finish, and its records are those of the unchunked group."""
+    import sbwopt.search.evaluate as ev_mod
+    from sbwopt.components import Transmission
+    from sbwopt.search.space import Drive
+
+    cat, traces, motors = setting
+    g3 = Transmission(id="G3", ratio=3.0, efficiency=0.9)
+    options = list(motors) * 5 + [Drive(m, g3) for m in motors if m is not None] * 3
+    options = options[:42]
+    spring, brake = cat.spring("spring-0.102"), cat.brake("LORD-RD-2069-01")
+    spec = AllocationSpec("heuristic")
+    whole = evaluate_group(spring, brake, options, range(42), traces, [1.0, 1.0], spec)
+    monkeypatch.setattr(ev_mod, "_CHUNK_SAMPLES", 1)
+    seen: list[int] = []
+    chunked = evaluate_group(
+        spring, brake, options, range(42), traces, [1.0, 1.0], spec, progress=seen.append
+    )
+    assert seen == [16, 16, 10]
+    assert [e.to_row() for e in chunked] == [e.to_row() for e in whole]
+
+
+def test_optimal_group_reports_progress_per_design(setting):
+    cat, traces, motors = setting
+    seen: list[int] = []
+    got = evaluate_group(
+        cat.spring("spring-0.102"),
+        cat.brake("LORD-RD-2069-01"),
+        motors[:3],
+        range(3),
+        traces[:1],
+        [1.0],
+        AllocationSpec("optimal", 1e-3),
+        progress=seen.append,
+    )
+    assert seen == [1, 1, 1] and len(got) == 3

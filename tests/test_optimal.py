@@ -324,7 +324,7 @@ def test_fast_path_with_an_rms_limit_equals_casadi(tr, frac, tight):
     free0 = allocate_optimal(Design(brake=CONVEX, motor=MOTOR), tr, 0.0, method="fast")
     budget = free0.metrics.pi_nm2 + frac * (top - free0.metrics.pi_nm2)
     free = allocate_optimal(Design(brake=CONVEX, motor=MOTOR), tr, budget, method="fast")
-    assume(free.metrics.rms_motor_torque_nm > 1e-6)
+    assume(free.metrics.rms_motor_torque_nm > 2e-4)  # a rating of at least 1e-4 N·m
     design = Design(brake=CONVEX, motor=_rms_motor(tight * free.metrics.rms_motor_torque_nm))
     auto = allocate_optimal(design, tr, budget)
     nlp = allocate_optimal(design, tr, budget, method="casadi")

@@ -120,3 +120,72 @@ def test_a_run_that_stops_part_way_ends_without_a_last_count():
     bar.update(4)
     bar.close()  # a failed group ended the run: its error is the last word
     assert out.getvalue() == ""
+
+
+def test_designs_reported_within_a_group_move_the_count_once():
+    """A group of 60 designs reports chunks of 25, 25 and 10 as they finish: the plain line
+    10 s in shows the 25 already done (2.50 designs/s, 75 left: 30 s), and the group's
+    end (update(60)) adds none twice; a second group reported whole ends at 100."""
+    clock = FakeClock()
+    bar, out = _lines(clock)
+    clock.t += 10
+    bar.advance(25)
+    assert out.getvalue() == (
+        "[12:00:00] 25/100 designs (25.0 %), 2.50 designs/s, about 30 s left\n"
+    )
+    bar.advance(25)
+    bar.advance(10)
+    bar.update(60)  # the group ends: its 60 designs were all reported already
+    assert bar.done == 60
+    clock.t += 10
+    bar.update(40)  # a group from a worker process, reported whole
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert lines[-1] == "[12:00:00] 100/100 designs (100.0 %), done in 20 s"
+    assert len(lines) == 3  # 10 s, 20 s (the update), and the close
+
+
+def test_a_search_in_process_advances_within_a_group(tmp_path, monkeypatch):
+    """One group of 28 motor-only designs evaluated in this process, in chunks of 16
+    motors: the progress hears 16 and then 12 designs before the group ends."""
+    import sbwopt.search.evaluate as ev_mod
+    from sbwopt.search.progress import Progress as RealProgress
+
+    calls: list[tuple[str, int]] = []
+
+    class Spy(RealProgress):
+        def advance(self, n: int) -> None:
+            calls.append(("advance", n))
+            super().advance(n)
+
+        def update(self, n: int) -> None:
+            calls.append(("update", n))
+            super().update(n)
+
+    monkeypatch.setattr(ev_mod, "_CHUNK_SAMPLES", 1)
+    monkeypatch.setattr("sbwopt.search.run.Progress", Spy)
+    from pathlib import Path
+
+    from sbwopt.search import run_search
+    from sbwopt.study import load_study
+
+    root = Path(__file__).resolve().parents[1]
+    motors = [f"m{i}" for i in range(28)]
+    cat = tmp_path / "cat.yaml"
+    cat.write_text(
+        "motors:\n"
+        + "".join(
+            f"  - {{id: {m}, peak_torque_nm: {5 + i}, torque_constant_nm_per_a: 0.06, "
+            "resistance_ohm: 0.2, mass_kg: 1, cost_usd: 10}\n"
+            for i, m in enumerate(motors)
+        )
+    )
+    trace = root / "problems/thesis/iso3888-1_48kph_run1.csv"
+    study = tmp_path / "s.yaml"
+    study.write_text(
+        f"name: s\nproblems: [{trace}]\ncatalogs: [{cat}]\n"
+        "design_space: {springs: [], brakes: [], motors: all}\n"
+        "allocation: {strategy: heuristic}\nobjectives: [cost_usd, energy_j]\n"
+    )
+    run_search(load_study(study), workers=1, progress=io.StringIO())
+    assert calls == [("advance", 16), ("advance", 12), ("update", 28)]

@@ -219,6 +219,12 @@ def test_optuna_search_resumes_and_compares_with_the_exact_front(hand_study, tmp
     assert len(res.designs) == 7
     assert set(res.summary["front"]) == {"k5", "k5-twin", "k2"}
     assert share == pytest.approx(1.0)
+    # ordinary optuna storage, readable by optuna-dashboard, its axes named for the objectives
+    import optuna
+
+    stored = optuna.load_study(study_name=None, storage=f"sqlite:///{out / 'optuna.db'}")
+    assert stored.metric_names == list(study.objectives)
+    assert len(stored.trials) == 12
     again = run_study(study, out_dir=out, workers=1, report=False)
     assert again.summary["search"]["trials_resumed"] == 12
     assert again.summary["search"]["designs_evaluated_this_run"] == 0
@@ -455,3 +461,31 @@ def test_journal_rows_check_the_transmission_columns(geared_study, tmp_path):
     bad = {**alone, "transmission_ratio": 1.0}
     assert row_problem(bad, alone["design_index"], "k5") == "transmission ratio without a motor"
     assert len(res.designs) == 7
+
+
+def test_the_choice_ignores_round_off_in_tied_objectives():
+    """Three front designs that all meet the PI budget: their PIs differ only in the 16th digit,
+    so they tie on the front's comparison grid and the choice is made by cost and energy alone:
+    B, the balanced one (distance 0.71 against 1 for A and C).  On the raw values the 4e-19
+    spread in PI would count as a whole range, B would sit at its top (distance 1.22) and A,
+    whose PI is 'lowest', would win (1 against 1.12 for C)."""
+    import pandas as pd
+
+    from sbwopt.search.run import _choose
+
+    b = 1e-3
+    df = pd.DataFrame(
+        {
+            "design_id": ["A", "B", "C"],
+            "cost_usd": [300.0, 200.0, 100.0],
+            "energy_j": [10.0, 20.0, 30.0],
+            "pi_nm2": [b * (1 - 2e-16), b * (1 + 2e-16), b],
+            "pareto": [True, True, True],
+            "feasible": [True, True, True],
+            "pi_budget_met": [True, True, True],
+        }
+    )
+    objectives = ["cost_usd", "energy_j", "pi_nm2"]
+    floors = np.array([0.0, 1e-9, 1e-12])
+    assert _choose(df, objectives, b, floors).design_id == "B"
+    assert _choose(df, objectives, b).design_id == "A"  # the raw values: round-off decides

@@ -232,6 +232,8 @@ def test_a_solver_error_is_one_designs_status(monkeypatch, cat):
     tr = make_trace(np.linspace(0, 0.3, 30), np.ones(30), np.sin(np.arange(30) / 5), dt=0.01)
     motors = [cat.motor("BN34-25EN-01LH"), cat.motor("BN34-35EN-01LH"), None]
     brake = cat.brake("LORD-RD-2069-01")
+    # every design on its own path (the batched fast path calls no solver that can fail)
+    monkeypatch.setattr(evaluate, "allocate_optimal_group", lambda ds, *a, **k: [None] * len(ds))
     clean = evaluate_group(
         None, brake, motors, [0, 1, 2], [tr], [1.0], AllocationSpec("optimal", 1e-3)
     )
@@ -291,6 +293,7 @@ def test_an_overflowing_result_makes_its_design_unrated(monkeypatch, cat, simple
         )
 
     monkeypatch.setattr(evaluate, "allocate_optimal", overflow)
+    monkeypatch.setattr(evaluate, "allocate_optimal_group", lambda ds, *a, **k: [None] * len(ds))
     tr = make_trace(np.linspace(0, 0.3, 20), np.ones(20), np.sin(np.arange(20) / 5), dt=0.01)
     got = evaluate_group(
         None,

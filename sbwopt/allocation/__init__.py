@@ -12,6 +12,7 @@ from .drivetrain import MAX_HANDWHEEL_INERTIA_KG_M2, rendered_demand
 from .heuristic import allocate_heuristic
 from .optimal import METHODS, allocate_optimal
 from .result import TIMESERIES_COLUMNS, AllocationResult
+from .supply_cost import OBJECTIVES
 
 if TYPE_CHECKING:
     from ..design import Design
@@ -26,6 +27,7 @@ __all__ = [
     "TIMESERIES_COLUMNS",
     "STRATEGIES",
     "METHODS",
+    "OBJECTIVES",
     "DEFAULT_PI_MAX_NM2",
     "MAX_HANDWHEEL_INERTIA_KG_M2",
     "check_handwheel_inertia",
@@ -47,6 +49,7 @@ def allocate(
     method: Literal["auto", "fast", "casadi"] = "auto",
     brake_lag: bool = False,
     handwheel_inertia_kg_m2: float = 0.0,
+    minimise: Literal["energy_j", "supply_energy_j"] = "energy_j",
 ) -> AllocationResult:
     """Allocate a trace's torque between a design's spring, brake and motor.
 
@@ -79,6 +82,12 @@ def allocate(
         ``pi_nm2`` compares the torque the driver feels, τ_sbw + J_hw·α, with
         τ_req.  Every strategy allocates that demand; 0 leaves every number
         unchanged.
+    minimise : {"energy_j", "supply_energy_j"}
+        What the optimal strategy minimises: the copper energy (default), or
+        the energy the drives draw from the supply, with the delivered work and
+        the drives' efficiency and standby power
+        (:func:`~sbwopt.allocation.supply_optimal.allocate_supply_optimal`, a
+        convex program per design and trace).  The heuristic takes only the default.
 
     Returns
     -------
@@ -92,13 +101,20 @@ def allocate(
         Naming the parameter: an unknown ``strategy`` or ``method``, a
         ``pi_max_nm2`` given to the heuristic, or one that is not a number >= 0,
         or a ``brake_lag`` that is not a bool, or a ``handwheel_inertia_kg_m2``
-        that is not a number in [0, 1] kg·m².
+        that is not a number in [0, 1] kg·m², or an unknown ``minimise`` (or one
+        given to the heuristic).
     """
     j_hw = check_handwheel_inertia(handwheel_inertia_kg_m2)
+    if minimise not in OBJECTIVES:
+        raise UsageError(
+            f"unknown quantity {_short(minimise)}",
+            "minimise",
+            f"use one of {', '.join(OBJECTIVES)}",
+        )
     if j_hw == 0.0:
-        return _allocate(design, trace, strategy, pi_max_nm2, method, brake_lag)
+        return _allocate(design, trace, strategy, pi_max_nm2, method, brake_lag, minimise)
     inner = _allocate(
-        design, rendered_demand(trace, j_hw), strategy, pi_max_nm2, method, brake_lag
+        design, rendered_demand(trace, j_hw), strategy, pi_max_nm2, method, brake_lag, minimise
     )
     # the same allocation, told against the driver's τ_req (its metrics do not change)
     return replace(inner, trace=trace, handwheel_inertia_kg_m2=j_hw)
@@ -133,6 +149,7 @@ def _allocate(
     pi_max_nm2: float | None,
     method: Literal["auto", "fast", "casadi"],
     brake_lag: bool,
+    minimise: str = "energy_j",
 ) -> AllocationResult:
     """:func:`allocate` for a demand the parts render whole (no handwheel inertia)."""
     if not isinstance(brake_lag, bool):
@@ -159,6 +176,12 @@ def _allocate(
                 "method",
                 "drop method, or use strategy='optimal'",
             )
+        if minimise != "energy_j":
+            raise UsageError(
+                "applies to the optimal strategy only",
+                "minimise",
+                "drop minimise, or use strategy='optimal'",
+            )
         if lagged:
             from .lag import allocate_lagged_heuristic
 
@@ -176,6 +199,10 @@ def _allocate(
         raise UsageError(
             f"unknown method {_short(method)}", "method", f"use one of {', '.join(METHODS)}"
         )
+    if minimise == "supply_energy_j":
+        from .supply_optimal import allocate_supply_optimal
+
+        return allocate_supply_optimal(design, trace, float(pi_max_nm2), brake_lag=lagged)
     if lagged:
         from .lag import allocate_lagged_optimal
 

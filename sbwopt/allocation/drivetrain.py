@@ -211,9 +211,7 @@ def drivetrain(design: Design, trace: Trace) -> Drivetrain:
     else:
         j_m, p_m = 0.0, zeros
     if design.brake is not None:
-        j_b = float(
-            bs.reflected_inertia_kg_m2(getattr(design.brake, "rotor_inertia_kg_m2", None) or 0.0)
-        )
+        j_b = float(bs.reflected_inertia_kg_m2(design.brake.rotor_inertia_kg_m2 or 0.0))
         p_b = _passive(bs, j_b, omega, accel)
         scale = float(bs.ratio / bs.efficiency)
     else:

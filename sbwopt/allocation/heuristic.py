@@ -80,7 +80,7 @@ def passive_share(design: Design, trace: Trace) -> PassiveShare:
     brake = supply_limited(design.brake) if design.brake is not None else None
     p_b = zeros
     scale = 1.0
-    if brake is not None and design.brake_transmission is not None:
+    if brake is not None and (design.brake_transmission is not None or brake.rotor_inertia_kg_m2):
         train = drivetrain(
             Design(brake=brake, brake_transmission=design.brake_transmission), trace
         )

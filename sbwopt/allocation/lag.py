@@ -33,13 +33,35 @@ capped current).  Ĝ(c) enters as a fill of the envelope's segments,
 c = Σ_q δ_q, 0 ≤ δ_q ≤ L_q, current Σ_q σ_q·δ_q (the optimum fills the
 cheapest segments first, the slopes σ_q increase, so this is Ĝ(c) with no
 epigraph variable).  The program is convex, solved by Clarabel through cvxpy.
-The result's currents are the brake's true map at the commanded torques,
-G(c); its energy (``metrics.energy_j``) is evaluated on them, and
-``info["convex_energy_j"]`` is the program's value.  For a convex map (a
-saturating brake) the two agree to the solver's accuracy; for a map with
-wiggles the exact energy is at most ``envelope_ratio**2`` times the convex
-one and the lagged optimum on the true map lies between them
-(``info["relaxation_gap_j"]``).  The non-convex map is not polished further.
+Its value (``info["convex_energy_j"]``) is a lower bound of the lagged
+problem on the true map G, since Ĝ ≤ G.  Read on G, the program's commanded
+torques cost the unpolished exact energy (``info["unpolished_energy_j"]``),
+at most ``envelope_ratio**2`` times the convex value.  For a convex map (a
+saturating brake) the two agree to the solver's accuracy and the program's
+allocation is the result (``info["polish"]`` ``"skipped: convex map"``:
+the relaxation gap is within :data:`GAP_RTOL` of the energy).
+
+**The polish.**  Where the gap is larger, the map is not convex on the
+commanded torques, and :func:`~sbwopt.allocation.lag_polish.polish_lagged`
+re-solves the same program (recursion, holding, motor bounds, RMS ratings,
+PI budget) on the exact map with CasADi/IPOPT, from the convex solution (a
+``pwl`` map with its kinks smoothed, a ``poly5`` map through its polynomial;
+that module's docstring says why).  Its allocation, the recursion recomputed
+from its commands, replaces the convex one only if it meets the budget
+(within :data:`PI_RTOL`), the RMS ratings (within :data:`PI_RTOL`) and the
+bounds, and its energy on G is lower by more than :data:`GAP_RTOL`
+(``"improved"``); else the convex allocation stays (``"not improved"``, or
+``"failed: <IPOPT's word>"`` where IPOPT did not finish).  Where the program
+did not meet the budget or did not finish there is nothing to polish
+(``"skipped: budget not met"``, ``"skipped: solver failed"``).  So, with
+``info["exact_energy_j"]`` (= ``metrics.energy_j``) the result's energy on G,
+
+    convex_energy_j ≤ exact_energy_j ≤ unpolished_energy_j
+
+(the first up to the budget's and the solver's tolerance), and the lagged
+optimum on G lies in [convex_energy_j, exact_energy_j]
+(``info["relaxation_gap_j"]`` is their difference).  IPOPT is a local
+method: the polish finds a better allocation, not a certified optimum.
 
 **The lower bound** (:func:`lag_free_bound_j`).  The rendered magnitudes m
 of any lagged allocation, with its motor torques, are a lag-free allocation
@@ -99,16 +121,28 @@ __all__ = [
     "allocate_lagged_heuristic",
     "lag_free_bound_j",
     "PI_RTOL",
+    "GAP_RTOL",
 ]
 
 #: relative slack within which the program's PI counts as meeting the budget (Clarabel's accuracy)
 PI_RTOL = 1e-6
+#: relative relaxation gap below which the map counts as convex on the commanded torques,
+#: and the least relative gain for which a polished allocation replaces the convex one
+GAP_RTOL = 1e-7
 
 _CLARABEL: dict[str, Any] = {
     "tol_gap_abs": 1e-9,
     "tol_gap_rel": 1e-9,
     "tol_feas": 1e-9,
     "max_iter": 400,
+}
+#: the supply cost's positive parts are second-order cones, on which Clarabel reaches
+#: 1e-9 only "almost" (its optimal_inaccurate); 1e-8 solves the same allocation to 1e-7
+_CLARABEL_SUPPLY: dict[str, Any] = {
+    **_CLARABEL,
+    "tol_gap_abs": 1e-8,
+    "tol_gap_rel": 1e-8,
+    "tol_feas": 1e-8,
 }
 
 
@@ -211,22 +245,32 @@ class LaggedProgram:
     iterations: int
 
 
-def solve_lagged(p: AllocationProblem, lag: float, m0_nm: float | None = None) -> LaggedProgram:
-    """Solve the lagged allocation program for a problem with a brake.
+def solve_lagged(
+    p: AllocationProblem,
+    lag: float,
+    m0_nm: float | None = None,
+    objective: str = "energy_j",
+) -> LaggedProgram:
+    """Solve the lagged allocation program (module docstring) of a problem.
 
     Parameters
     ----------
     p : AllocationProblem
         The lag-free problem's arrays (demand, signs, weights, motor bounds).
     lag : float
-        The pole a in [0, 1).
+        The pole a in [0, 1) (0: no lag, the lag-free program).
     m0_nm : float, optional
         Brake magnitude before the first sample at the handwheel, N·m
         (default the drag: the brake off and settled).
+    objective : {"energy_j", "supply_energy_j"}
+        The copper energy on the envelope (default), or the supply energy
+        (:mod:`sbwopt.allocation.supply_cost`; then ``convex_energy_j`` is the
+        program's supply energy, standby included).
 
     Returns
     -------
     LaggedProgram
+        Without a brake the brake arrays are zeros.
 
     Raises
     ------
@@ -237,61 +281,94 @@ def solve_lagged(p: AllocationProblem, lag: float, m0_nm: float | None = None) -
     import scipy.sparse as sp
 
     brake = p.design.brake
-    assert brake is not None, "the lagged program needs a brake"
+    assert brake is not None or p.has_motor, "the program needs a brake or a motor"
     n = p.n
-    ex, ey, _ = brake_envelope(brake)  # of the map up to the supply's cap
-    ex = ex * p.brake_scale
-    drag = float(brake.drag_torque_nm) * p.brake_scale
+    moving = np.asarray(p.trace.steer_rate_rad_s, float) != 0.0
+    still = np.flatnonzero(~moving) if brake is not None else np.zeros(0, int)
+    if brake is not None:
+        ex, ey, _ = brake_envelope(brake)  # of the map up to the supply's cap
+        ex = ex * p.brake_scale
+        drag = float(brake.drag_torque_nm) * p.brake_scale
+    else:
+        ex, ey, drag = np.zeros(1), np.zeros(1), 0.0
     top = float(ex[-1])
     m0 = drag if m0_nm is None else float(m0_nm)
-    moving = np.asarray(p.trace.steer_rate_rad_s, float) != 0.0
-    still = np.flatnonzero(~moving)
     # ---- scales: torque, current, energy
     t_s = max(float(np.abs(p.e).max()), top, 1e-9)
     i_s = max(float(ey[-1]), 1e-9)
     e_s = float(np.sum(p.w)) * (p.r_brake * i_s**2 + p.alpha * t_s**2) or 1.0
-    seg_len = np.diff(ex) / t_s
-    seg_sig = (np.diff(ey) / np.diff(ex)) * t_s / i_s
-    under = ex[1:] <= drag * (1 + 1e-12)  # segments below the drag: c >= drag fills them
     # ---- variables (scaled): segment fill δ (c = Σδ), magnitude m, held torque h, motor
-    d = cp.Variable((n, seg_len.size), name="fill")
-    m = cp.Variable(n, name="magnitude")
-    h = cp.Variable(still.size, name="held") if still.size else None
+    resid = p.e / t_s
+    cons: list[Any] = []
+    cur: Any = None
+    c: Any = None
+    m: Any = None
+    h: Any = None
+    if brake is not None:
+        seg_len = np.diff(ex) / t_s
+        seg_sig = (np.diff(ey) / np.diff(ex)) * t_s / i_s
+        under = ex[1:] <= drag * (1 + 1e-12)  # segments below the drag: c >= drag fills them
+        d = cp.Variable((n, seg_len.size), name="fill")
+        m = cp.Variable(n, name="magnitude")
+        h = cp.Variable(still.size, name="held") if still.size else None
+        c = cp.sum(d, axis=1)
+        cur = d @ seg_sig
+        brake_t = cp.multiply(np.where(moving, p.s, 0.0), m)
+        if h is not None:
+            sel = sp.csr_matrix(
+                (np.ones(still.size), (still, np.arange(still.size))), shape=(n, still.size)
+            )
+            brake_t = brake_t + sel @ h
+        resid = resid - brake_t
     split = p.has_motor and bool(p.halves)
     if split:
         up, un = cp.Variable(n, name="u_pos"), cp.Variable(n, name="u_neg")
         tm = up - un
     elif p.has_motor:
         tm = cp.Variable(n, name="tau_m")
-    c = cp.sum(d, axis=1)
-    cur = d @ seg_sig
-    brake_t = cp.multiply(np.where(moving, p.s, 0.0), m)
-    if h is not None:
-        sel = sp.csr_matrix(
-            (np.ones(still.size), (still, np.arange(still.size))), shape=(n, still.size)
-        )
-        brake_t = brake_t + sel @ h
-    resid = p.e / t_s - brake_t
     if p.has_motor:
         resid = resid - tm
-    # ---- objective: the energy of the lag-free problem (trapezoid weights), scaled
-    energy = cp.sum_squares(cp.multiply(np.sqrt(p.w * p.r_brake * i_s**2 / e_s), cur))
-    if split:
-        neg, pos = p.halves
-        energy = energy + cp.sum_squares(cp.multiply(np.sqrt(p.w * pos.alpha * t_s**2 / e_s), up))
-        energy = energy + cp.sum_squares(cp.multiply(np.sqrt(p.w * neg.alpha * t_s**2 / e_s), un))
-    elif p.has_motor:
-        energy = energy + cp.sum_squares(cp.multiply(np.sqrt(p.w * p.alpha * t_s**2 / e_s), tm))
+    # ---- objective: the energy (trapezoid weights) or the supply energy, scaled
+    standby_j = 0.0
+    if objective == "supply_energy_j":
+        from .supply_cost import supply_expression
+
+        motor_vars = (un, up) if split else ((tm,) if p.has_motor else ())
+        energy, standby_j = supply_expression(
+            p,
+            cur,
+            motor_vars,
+            current_scale_a=i_s,
+            torque_scale_nm=t_s,
+            energy_scale_j=e_s,
+        )
+    else:
+        energy = cp.Constant(0.0)
+        if cur is not None:
+            energy = cp.sum_squares(cp.multiply(np.sqrt(p.w * p.r_brake * i_s**2 / e_s), cur))
+        if split:
+            neg, pos = p.halves
+            energy = energy + cp.sum_squares(
+                cp.multiply(np.sqrt(p.w * pos.alpha * t_s**2 / e_s), up)
+            )
+            energy = energy + cp.sum_squares(
+                cp.multiply(np.sqrt(p.w * neg.alpha * t_s**2 / e_s), un)
+            )
+        elif p.has_motor:
+            energy = energy + cp.sum_squares(
+                cp.multiply(np.sqrt(p.w * p.alpha * t_s**2 / e_s), tm)
+            )
     # ---- constraints: fill bounds, lag recursion, holding, motor bounds and RMS
-    lb = np.zeros((n, seg_len.size))
-    lb[:, under] = seg_len[under]
-    cons = [d >= lb, d <= np.broadcast_to(seg_len, lb.shape)]
-    shift = sp.diags([np.full(n - 1, lag)], [-1], shape=(n, n), format="csr")
-    first = np.zeros(n)
-    first[0] = lag * m0 / t_s
-    cons.append(m - shift @ m == (1.0 - lag) * c + first)
-    if h is not None:
-        cons += [h <= m[still], -h <= m[still]]
+    if brake is not None:
+        lb = np.zeros((n, seg_len.size))
+        lb[:, under] = seg_len[under]
+        cons += [d >= lb, d <= np.broadcast_to(seg_len, lb.shape)]
+        shift = sp.diags([np.full(n - 1, lag)], [-1], shape=(n, n), format="csr")
+        first = np.zeros(n)
+        first[0] = lag * m0 / t_s
+        cons.append(m - shift @ m == (1.0 - lag) * c + first)
+        if h is not None:
+            cons += [h <= m[still], -h <= m[still]]
     if split:
         cons += [
             up >= np.maximum(p.t_lo, 0.0) / t_s,
@@ -320,11 +397,13 @@ def solve_lagged(p: AllocationProblem, lag: float, m0_nm: float | None = None) -
     # ---- solve: the energy program; where the budget is out of reach, the least error
     # first, then the least energy at that error
 
+    settings = _CLARABEL_SUPPLY if objective == "supply_energy_j" else _CLARABEL
+
     def run(prob) -> tuple[str, int]:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # cvxpy's "may be inaccurate"
-                prob.solve(solver=cp.CLARABEL, **_CLARABEL)
+                prob.solve(solver=cp.CLARABEL, **settings)
         except cp.error.SolverError as exc:
             return "solver_error:" + str(exc)[:60], -1
         stats = prob.solver_stats
@@ -342,7 +421,7 @@ def solve_lagged(p: AllocationProblem, lag: float, m0_nm: float | None = None) -
             raise SolverError(
                 f"Clarabel ended the lagged allocation with status {status!r}, and the "
                 f"least-error program with {st_le!r}",
-                f"brake {brake.id}",
+                f"design {p.design.design_id}",
                 "report the trace and parts",
                 status=st_le,
             )
@@ -351,22 +430,26 @@ def solve_lagged(p: AllocationProblem, lag: float, m0_nm: float | None = None) -
         if status not in ok:
             status = st_le  # the least-error point is the answer
     # ---- post-process: unscale; the recursion recomputed exactly from the commands
-    c_val = np.clip(np.asarray(c.value, float).ravel() * t_s, drag, top)
-    m_val = lag_response(c_val, p.trace.dt_s, _tau_of(lag, p.trace.dt_s), m0=m0)
-    own = np.where(moving, p.s * m_val, 0.0)
-    if h is not None:
-        own[still] = np.clip(np.asarray(h.value, float) * t_s, -m_val[still], m_val[still])
+    if brake is not None:
+        c_val = np.clip(np.asarray(c.value, float).ravel() * t_s, drag, top)
+        m_val = lag_response(c_val, p.trace.dt_s, _tau_of(lag, p.trace.dt_s), m0=m0)
+        own = np.where(moving, p.s * m_val, 0.0)
+        if h is not None:
+            own[still] = np.clip(np.asarray(h.value, float) * t_s, -m_val[still], m_val[still])
+    else:
+        c_val, m_val, own = np.zeros(n), np.zeros(n), np.zeros(n)
     if p.has_motor:
         t_val = np.clip(np.asarray(tm.value, float).ravel() * t_s, p.t_lo, p.t_hi)
     else:
         t_val = np.zeros(n)
+    value = energy.value
     return LaggedProgram(
         commanded_nm=c_val,
         magnitude_nm=m_val,
         brake_nm=own,
         tau_m=t_val,
         status=status,
-        convex_energy_j=float(energy.value) * e_s,
+        convex_energy_j=(float(value) * e_s if value is not None else float("nan")) + standby_j,
         pi_budget_met=met,
         iterations=its,
     )
@@ -383,6 +466,7 @@ def allocate_lagged_optimal(
     pi_max_nm2: float,
     time_constant_s: float | None = None,
     m0_nm: float | None = None,
+    polish: bool = True,
 ) -> AllocationResult:
     """Least-energy allocation within a PI budget with the brake's torque lagging its current.
 
@@ -401,6 +485,9 @@ def allocate_lagged_optimal(
     m0_nm : float, optional
         Brake magnitude before the first sample, N·m at the handwheel (default
         its drag: off and settled).
+    polish : bool
+        Polish a non-convex map's allocation on the exact map (module
+        docstring); default True.  False keeps the convex program's.
 
     Returns
     -------
@@ -408,16 +495,25 @@ def allocate_lagged_optimal(
         ``strategy="optimal"``; currents from the brake's true map at the
         commanded torques, ``metrics.energy_j`` evaluated on them; ``info``
         with ``method`` ``"lagged_convex"``, ``time_constant_s``, ``lag``,
-        ``convex_energy_j`` (the program's value), ``exact_energy_j`` and
-        ``relaxation_gap_j`` (their difference, 0 for a convex map up to the
-        solver's accuracy), ``current_cap_a`` and ``iterations``.
+        ``convex_energy_j`` (the program's value, a lower bound),
+        ``unpolished_energy_j`` (the program's torques on the true map),
+        ``polish`` (``"skipped: convex map"``, ``"improved"``, ``"not
+        improved"``, ``"failed: <IPOPT's word>"``, ``"skipped: budget not
+        met"``, ``"skipped: solver failed"`` or ``"skipped: not asked"``),
+        ``polished_energy_j`` (the polish's energy on the true map, accepted
+        or not; None where it did not run or finish), ``polish_iterations``,
+        ``exact_energy_j`` (the result's energy, between the first two) and
+        ``relaxation_gap_j`` (its distance from the convex value, 0 for a
+        convex map up to the solver's accuracy), ``current_cap_a``,
+        ``iterations`` and ``commanded_brake_torque_nm``.
 
     Raises
     ------
     UsageError
         For a negative budget or time constant.
     SolverError
-        When Clarabel fails.
+        When Clarabel fails (an IPOPT failure in the polish is not an error:
+        the convex allocation stays).
     """
     if design.brake is None:
         return allocate_optimal(design, trace, pi_max_nm2)
@@ -426,30 +522,68 @@ def allocate_lagged_optimal(
     p = AllocationProblem.build(design, trace, pi_max_nm2)
     sol = solve_lagged(p, lag, m0_nm)
     brake = design.brake
-    i_b = p.brake_current(sol.commanded_nm)  # the true map, capped by the supply
+    m0 = float(brake.drag_torque_nm) * p.brake_scale if m0_nm is None else float(m0_nm)
     failed = sol.status not in ("optimal", "optimal_inaccurate")
     status = ("solver_failed:" + sol.status) if failed else sol.status
     resid = p.e - sol.brake_nm - sol.tau_m
     pi = float(np.mean(resid * resid))
     met = sol.pi_budget_met and not failed and pi <= pi_max_nm2 * (1 + PI_RTOL) + 1e-12
-    exact = float(
-        np.dot(p.w, brake.coil_resistance_ohm * i_b**2 + p.motor_alpha(sol.tau_m) * sol.tau_m**2)
-    )
+    exact = _exact_energy(p, sol.commanded_nm, sol.tau_m)
+    gap = max(exact - sol.convex_energy_j, 0.0)
+    commanded, own, tau_m = sol.commanded_nm, sol.brake_nm, sol.tau_m
+    polished_j: float | None = None
+    its_polish = 0
+    if not polish:
+        word = "skipped: not asked"
+    elif failed or not met:
+        word = "skipped: " + ("solver failed" if failed else "budget not met")
+    elif gap <= GAP_RTOL * max(exact, 0.0) + 1e-12:
+        word = "skipped: convex map"
+    else:
+        from .lag_polish import polish_lagged
+
+        pol = polish_lagged(p, lag, m0, commanded, own, tau_m, pi_max_nm2)
+        its_polish = pol.iterations
+        if not pol.converged:
+            word = "failed: " + pol.return_status
+        else:
+            c_new = pol.commanded_nm
+            # the recursion recomputed exactly from the commands, as for the convex solution
+            m_new = lag_response(c_new, trace.dt_s, _tau_of(lag, trace.dt_s), m0=m0)
+            moving = np.asarray(trace.steer_rate_rad_s, float) != 0.0
+            own_new = np.where(moving, p.s * m_new, 0.0)
+            still = np.flatnonzero(~moving)
+            own_new[still] = np.clip(pol.held_nm, -m_new[still], m_new[still])
+            polished_j = _exact_energy(p, c_new, pol.tau_m)
+            r_new = p.e - own_new - pol.tau_m
+            feasible = float(np.mean(r_new * r_new)) <= pi_max_nm2 * (1 + PI_RTOL) + 1e-12
+            feasible = feasible and _within_rms(p, pol.tau_m)
+            if feasible and polished_j < exact * (1 - GAP_RTOL):
+                word = "improved"
+                commanded, own, tau_m = c_new, own_new, pol.tau_m
+            else:
+                word = "not improved"
+    i_b = p.brake_current(commanded)  # the true map, capped by the supply
+    final = _exact_energy(p, commanded, tau_m)
     info = {
         "method": "lagged_convex",
         "time_constant_s": tc,
         "lag": lag,
         "iterations": sol.iterations,
         "convex_energy_j": sol.convex_energy_j,
-        "exact_energy_j": exact,
-        "relaxation_gap_j": max(exact - sol.convex_energy_j, 0.0),
+        "exact_energy_j": final,
+        "relaxation_gap_j": max(final - sol.convex_energy_j, 0.0),
+        "polish": word,
+        "unpolished_energy_j": exact,
+        "polished_energy_j": polished_j,
+        "polish_iterations": its_polish,
         "current_cap_a": brake_current_cap_a(brake),
-        "commanded_brake_torque_nm": sol.commanded_nm,
+        "commanded_brake_torque_nm": commanded,
     }
     return p.to_result(
-        sol.brake_nm,
+        own,
         i_b,
-        sol.tau_m,
+        tau_m,
         status=status,
         pi_budget_met=bool(met),
         info=info,
@@ -457,6 +591,31 @@ def allocate_lagged_optimal(
             f"Clarabel did not finish the lagged allocation ({sol.status})" if failed else None
         ),
     )
+
+
+def _exact_energy(p: AllocationProblem, commanded_nm: np.ndarray, tau_m: np.ndarray) -> float:
+    """Energy of commanded torques on the brake's true map G, with the motor's, J."""
+    i_b = p.brake_current(commanded_nm)
+    return float(np.dot(p.w, p.r_brake * i_b**2 + p.motor_alpha(tau_m) * tau_m**2))
+
+
+def _within_rms(p: AllocationProblem, tau_m: np.ndarray) -> bool:
+    """Whether motor torques meet the continuous ratings of the program (within PI_RTOL)."""
+    if not p.has_motor:
+        return True
+    if p.rms_limit_nm is not None:
+        if p.halves:
+            neg, pos = p.halves
+            rho = np.where(tau_m >= 0.0, pos.rho, neg.rho)
+        else:
+            rho = np.broadcast_to(np.asarray(p.rho, float), tau_m.shape)
+        if float(np.mean(rho * tau_m**2)) > p.rms_limit_nm**2 * (1 + PI_RTOL):
+            return False
+    if p.output_rms_limit_nm is not None:
+        out = p.motor_path_torque(tau_m)
+        if float(np.mean(out**2)) > p.output_rms_limit_nm**2 * (1 + PI_RTOL):
+            return False
+    return True
 
 
 def allocate_lagged_heuristic(
@@ -498,7 +657,7 @@ def allocate_lagged_heuristic(
     tc = _time_constant(design, time_constant_s)
     lag = lag_coefficient(trace.dt_s, tc)
     scale, p_b = 1.0, np.zeros(trace.n)
-    if design.brake_transmission is not None:
+    if design.brake_transmission is not None or brake.rotor_inertia_kg_m2:
         train = drivetrain(
             Design(brake=brake, brake_transmission=design.brake_transmission), trace
         )

@@ -43,6 +43,7 @@ __all__ = [
     "NLP_TIME_LIMIT_S",
     "NLP_MAX_ITER",
     "FAILED_PREFIX",
+    "IPOPT_SUCCESS",
 ]
 
 #: wall-clock limit of one IPOPT solve, s
@@ -64,7 +65,8 @@ IPOPT_OPTIONS: dict[str, bool | int | float | str] = {
     "error_on_fail": False,
 }
 
-_OK = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "optimal_inaccurate"}
+#: IPOPT's return statuses that count as solved, and the status each gives the result
+IPOPT_SUCCESS = {"Solve_Succeeded": "optimal", "Solved_To_Acceptable_Level": "optimal_inaccurate"}
 _TIME_LIMIT = {"Maximum_WallTime_Exceeded", "Maximum_CpuTime_Exceeded"}
 
 
@@ -239,9 +241,9 @@ def solve_nlp(
         f_val = float(sol["f"])
     except RuntimeError:  # an evaluation error inside CasADi: no iterate to report
         stats, ret, xs, f_val = {}, "exception", np.concatenate(guess), np.nan
-    converged = ret in _OK
+    converged = ret in IPOPT_SUCCESS
     if converged:
-        status = _OK[ret]
+        status = IPOPT_SUCCESS[ret]
     else:
         status = FAILED_PREFIX + ("time_limit" if ret in _TIME_LIMIT else ret)
     if not np.isfinite(xs).all():

@@ -50,6 +50,10 @@ __all__ = [
     "solve_for_multiplier",
     "least_error",
     "least_error_rms",
+    "regime_candidates",
+    "least_error_candidates",
+    "safe_div",
+    "IllinoisBracket",
 ]
 
 _PI_RTOL = 1e-10
@@ -82,7 +86,8 @@ class SeparableSolution:
         )
 
 
-def _safe_div(num, den, fallback):
+def safe_div(num, den, fallback):
+    """num/den where den > 0, else ``fallback`` (broadcast)."""
     out = np.empty(np.broadcast(num, den).shape)
     ok = den > 0
     np.divide(num, den, out=out, where=ok)
@@ -197,17 +202,25 @@ def _clip(x, lo, hi):
     return np.minimum(np.maximum(x, lo), hi)
 
 
-def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Exact per-sample minimisers on ``rows`` with the motor bounds as three regimes."""
-    p = c.p
-    e, s = c.e[rows], c.s[rows]
-    lo, hi = p.t_lo[rows, None], p.t_hi[rows, None]
-    wa = c.wa[rows]
+def regime_candidates(e, s, lo, hi, wa, q, a, sig, seg_lo, seg_hi, valid0, wr, wrss, wrsa):
+    """The per-sample closed forms of the three motor regimes, one regime at a time.
+
+    For fixed brake magnitude m the best motor torque is κ·r clipped to [lo, hi]
+    (κ = q/(wa + q), r = e − s·m), so on each brake segment the sample's
+    Lagrangian is a quadratic in m on each of three ranges: motor at its lower
+    bound, interior, at its upper bound.  Arguments broadcast (samples, or
+    motor × sample pairs, against segments); ``valid0`` marks the segments a
+    sample may use.
+
+    Yields
+    ------
+    (f, m, t)
+        Per regime: the Lagrangian value (inf where the regime or segment does
+        not apply), the brake magnitude (N·m) and motor torque (N·m) of its
+        clipped stationary point, shaped like the segments' broadcast.
+    """
     kappa = q / (wa + q)
     beta = wa * kappa
-    a, sig = c.a, c.sig
-    seg_lo, seg_hi, valid0 = c.lo_i[rows], c.hi_i[rows], c.valid[rows]
-    wr, wrss, wrsa = c.wr[rows], c.wrss[rows], c.wrsa[rows]
     r_lo, r_hi = lo / kappa, hi / kappa
     # brake magnitude ranges of the regimes, m = s·(e − r): motor at its lower bound
     # (r <= r_lo), interior (r_lo <= r <= r_hi), at its upper bound (r >= r_hi)
@@ -217,18 +230,15 @@ def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray
         ("in", s * (e - r_lo), s * (e - r_hi)),
         ("hi", s * (e - r_hi), -inf),
     )
-    best_f = np.full((len(rows), 1), np.inf)
-    best_m = np.zeros((len(rows), 1))
-    best_t = np.zeros((len(rows), 1))
     for regime, x1, x2 in ends:
         lo_r = np.maximum(seg_lo, np.minimum(x1, x2))
         hi_r = np.minimum(seg_hi, np.maximum(x1, x2))
         valid = valid0 & (lo_r <= hi_r)
         if regime == "in":
-            m_star = _safe_div(beta * s * e - wrsa, wrss + beta, lo_r)
+            m_star = safe_div(beta * s * e - wrsa, wrss + beta, lo_r)
         else:
             bnd = lo if regime == "lo" else hi
-            m_star = _safe_div(q * s * (e - bnd) - wrsa, wrss + q, lo_r)
+            m_star = safe_div(q * s * (e - bnd) - wrsa, wrss + q, lo_r)
         m_c = np.clip(m_star, lo_r, hi_r)
         r = e - s * m_c
         if regime == "in":
@@ -237,6 +247,31 @@ def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray
             t_c = np.broadcast_to(lo if regime == "lo" else hi, m_c.shape)
         cur = a + sig * m_c
         f = np.where(valid, wr * cur * cur + wa * t_c * t_c + q * (r - t_c) ** 2, np.inf)
+        yield f, m_c, t_c
+
+
+def _three_regimes(c: _Prepared, q: float, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Exact per-sample minimisers on ``rows`` with the motor bounds as three regimes."""
+    p = c.p
+    best_f = np.full((len(rows), 1), np.inf)
+    best_m = np.zeros((len(rows), 1))
+    best_t = np.zeros((len(rows), 1))
+    for f, m_c, t_c in regime_candidates(
+        c.e[rows],
+        c.s[rows],
+        p.t_lo[rows, None],
+        p.t_hi[rows, None],
+        c.wa[rows],
+        q,
+        c.a,
+        c.sig,
+        c.lo_i[rows],
+        c.hi_i[rows],
+        c.valid[rows],
+        c.wr[rows],
+        c.wrss[rows],
+        c.wrsa[rows],
+    ):
         fk, mk, tk = _pick(f, f, m_c, t_c)
         better = fk[:, None] < best_f
         best_f = np.where(better, fk[:, None], best_f)
@@ -348,6 +383,40 @@ def _two_sided(c: _Prepared, q: float) -> tuple[np.ndarray, np.ndarray]:
     return m, t
 
 
+def least_error_candidates(p: AllocationProblem, t, lo, hi, alpha):
+    """Per sample and brake segment, the least-energy split of a total torque ``t``.
+
+    The motor torque τ_m = t − s·m must lie in [lo, hi], so m lies in
+    s·[t − hi, t − lo] within the segment; on it the energy R_b·(a + σ·m)² +
+    α·τ_m² is a quadratic with a clipped stationary point.  ``t``, ``lo``,
+    ``hi`` and ``alpha`` broadcast against samples × 1 (a leading motor axis
+    is allowed).
+
+    Returns
+    -------
+    (f, m, t)
+        The energy per segment (inf where the segment cannot hold the split),
+        the brake magnitude and the motor torque, N·m.
+    """
+    s = p.s[:, None]
+    a, sig = p.seg_a[None, :], p.seg_sigma[None, :]
+    seg_lo = np.maximum(p.seg_lo[None, :], p.m_lo[:, None])
+    seg_hi = np.minimum(p.seg_hi[None, :], p.m_hi)
+    # τ_m = t − s·m must lie in [lo, hi]  →  m in s·[t − hi, t − lo]
+    x1, x2 = s * (t - hi), s * (t - lo)
+    lo_i = np.maximum(seg_lo, np.minimum(x1, x2))
+    hi_i = np.minimum(seg_hi, np.maximum(x1, x2))
+    valid = lo_i <= hi_i + 1e-12
+    hi_i = np.maximum(hi_i, lo_i)
+    den = p.r_brake * sig * sig + alpha
+    m_star = safe_div(alpha * s * t - p.r_brake * sig * a, den, lo_i)
+    m_c = np.clip(m_star, lo_i, hi_i)
+    t_c = np.clip(t - s * m_c, lo, hi)
+    cur = a + sig * m_c
+    f = np.where(valid, p.r_brake * cur * cur + alpha * t_c * t_c, np.inf)
+    return f, m_c, t_c
+
+
 def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     """The least-error allocation, and among those the one of least energy.
 
@@ -372,26 +441,14 @@ def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
             np.where(take, sides[1][0], sides[0][0]),
             np.where(take, sides[1][1], sides[0][1]),
         )
-    alpha = _col(p.cost_coefficient)
     lo_tot, hi_tot = p.total_bounds()
-    t = np.clip(p.e, lo_tot, hi_tot)[:, None]
-    s = p.s[:, None]
-    lo, hi = p.t_lo[:, None], p.t_hi[:, None]
-    a, sig = p.seg_a[None, :], p.seg_sigma[None, :]
-    seg_lo = np.maximum(p.seg_lo[None, :], p.m_lo[:, None])
-    seg_hi = np.minimum(p.seg_hi[None, :], p.m_hi)
-    # τ_m = t − s·m must lie in [lo, hi]  →  m in s·[t − hi, t − lo]
-    x1, x2 = s * (t - hi), s * (t - lo)
-    lo_i = np.maximum(seg_lo, np.minimum(x1, x2))
-    hi_i = np.minimum(seg_hi, np.maximum(x1, x2))
-    valid = lo_i <= hi_i + 1e-12
-    hi_i = np.maximum(hi_i, lo_i)
-    den = p.r_brake * sig * sig + alpha
-    m_star = _safe_div(alpha * s * t - p.r_brake * sig * a, den, lo_i)
-    m_c = np.clip(m_star, lo_i, hi_i)
-    t_c = np.clip(t - s * m_c, lo, hi)
-    cur = a + sig * m_c
-    f = np.where(valid, p.r_brake * cur * cur + alpha * t_c * t_c, np.inf)
+    f, m_c, t_c = least_error_candidates(
+        p,
+        np.clip(p.e, lo_tot, hi_tot)[:, None],
+        p.t_lo[:, None],
+        p.t_hi[:, None],
+        _col(p.cost_coefficient),
+    )
     k = np.argmin(f, axis=1)[:, None]
     return (
         np.take_along_axis(m_c, k, axis=1)[:, 0],
@@ -544,36 +601,74 @@ def _illinois(
     int or None
         ``count`` plus the probes made; None where ``probe`` abandoned the search.
     """
-    side = 0
-    widths = [np.inf, np.inf]  # the bracket's width before the last two steps
+    br = IllinoisBracket(xa, fa, xb, fb, count=count, bisect_every=bisect_every, last=last)
     for _ in range(max_steps):
-        if narrow(xa, xb) or settled():
+        if narrow(br.xa, br.xb) or settled():
             break
-        count += 1
-        x = float("nan")
-        if last is not None and (xb - xa) <= 0.5 * widths[0]:
-            x = _newton_target(*last)
-        if not xa < x < xb:
-            x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
-            if not (xa < x < xb) or (bisect_every and count % bisect_every == 0):
-                x = 0.5 * (xa + xb)
-        widths = [widths[1], xb - xa]
+        x = br.next_x()
         out = probe(x)
         if out is None:
             return None
-        fx, above = out[0], out[1]
-        last = (x, fx, out[2]) if len(out) > 2 else None
+        br.update(x, out[0], out[1], out[2] if len(out) > 2 else None)
+    return br.count
+
+
+class IllinoisBracket:
+    """The state of :func:`_illinois`'s safeguarded Newton / Illinois steps on [xa, xb].
+
+    f is positive at ``xa`` and not positive at ``xb``.  :meth:`next_x` is the
+    next point to probe (the Newton point of the last probe where the bracket
+    halved over the last two steps, else the secant point, else a bisection),
+    and :meth:`update` takes f there.  Shared by the per-design search and the
+    batched one (:mod:`sbwopt.allocation.batched`), which drives one per motor.
+    """
+
+    def __init__(
+        self,
+        xa: float,
+        fa: float,
+        xb: float,
+        fb: float,
+        *,
+        count: int = 0,
+        bisect_every: int = 0,
+        last: tuple[float, float, float] | None = None,
+    ):
+        self.xa, self.fa, self.xb, self.fb = xa, fa, xb, fb
+        self.count = count
+        self.bisect_every = bisect_every
+        self.last = last
+        self.side = 0
+        self.widths = [np.inf, np.inf]  # the bracket's width before the last two steps
+
+    def next_x(self) -> float:
+        """The next point to probe (counts a step)."""
+        xa, fa, xb, fb = self.xa, self.fa, self.xb, self.fb
+        self.count += 1
+        x = float("nan")
+        if self.last is not None and (xb - xa) <= 0.5 * self.widths[0]:
+            x = _newton_target(*self.last)
+        if not xa < x < xb:
+            x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
+            every = self.bisect_every
+            if not (xa < x < xb) or (every and self.count % every == 0):
+                x = 0.5 * (xa + xb)
+        self.widths = [self.widths[1], xb - xa]
+        return x
+
+    def update(self, x: float, fx: float, above: bool, slope: float | None = None) -> None:
+        """Take f(x) (and f'(x) where known); ``above``: x replaces ``xa``."""
+        self.last = (x, fx, slope) if slope is not None else None
         if above:
-            xa, fa = x, fx
-            if side == -1:
-                fb *= 0.5
-            side = -1
+            self.xa, self.fa = x, fx
+            if self.side == -1:
+                self.fb *= 0.5
+            self.side = -1
         else:
-            xb, fb = x, fx
-            if side == 1:
-                fa *= 0.5
-            side = 1
-    return count
+            self.xb, self.fb = x, fx
+            if self.side == 1:
+                self.fa *= 0.5
+            self.side = 1
 
 
 def _pi_log_slope(c: _Prepared, q: float, m: np.ndarray, t: np.ndarray, pi: float) -> float:
@@ -613,7 +708,7 @@ def _pi_log_slope(c: _Prepared, q: float, m: np.ndarray, t: np.ndarray, pi: floa
         brake_free = np.zeros(p.n, bool)
         ab = np.zeros(p.n)
     wq = wa + q
-    ratio = _safe_div(wa, wq, 0.0)
+    ratio = safe_div(wa, wq, 0.0)
     beta = ratio * q
     with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
         d = np.where(

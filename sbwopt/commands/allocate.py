@@ -65,6 +65,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "an RMS limit), fast, or casadi (IPOPT)",
     )
     p.add_argument(
+        "--minimise",
+        choices=("energy_j", "supply_energy_j"),
+        default="energy_j",
+        help="what the optimal strategy minimises: energy_j, the copper energy (default), "
+        "or supply_energy_j, what the drives draw from the supply (docs/drivetrain.md)",
+    )
+    p.add_argument(
         "--brake-lag",
         action="store_true",
         help="the brake's torque follows its current through a first-order lag of its "
@@ -108,6 +115,12 @@ def run(args: argparse.Namespace) -> int:
                 "--method",
                 "drop --method, or use --strategy optimal",
             )
+        if args.minimise != "energy_j":
+            raise UsageError(
+                "--minimise applies to the optimal strategy only",
+                "--minimise",
+                "drop --minimise, or use --strategy optimal",
+            )
     if args.pi_max is not None:
         check_range(args.pi_max, "--pi-max", 0.0, fix="give the PI budget in (N·m)², e.g. 1e-3")
     j_hw = check_handwheel_inertia(args.handwheel_inertia, "--handwheel-inertia")
@@ -132,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
                 method=args.method,
                 brake_lag=lagged,
                 handwheel_inertia_kg_m2=j_hw,
+                minimise=args.minimise,
             )
         except UsageError as exc:
             if exc.where != "method":

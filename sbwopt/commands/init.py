@@ -83,6 +83,8 @@ design_space:
   transmissions: all          # the stages a motor may drive the handwheel through
   brake_transmissions: none   # likewise for the brakes
   # spring_rates_nm_per_rad: [2.0, "0.102 N*m/deg"]   # ad-hoc springs (no mass, no cost)
+  # envelope: {max_diameter_mm: 100, max_length_mm: "4 in", unknown: keep}
+  #                           # keep only motors and brakes that fit (unknown: keep | drop)
 
 # How the parts share the torque. `optimal`: least electrical energy with the performance
 # index (mean squared torque error) at most pi_max_nm2, in (N*m)^2, 0 .. 1e8 (1e-3 is an
@@ -92,6 +94,8 @@ allocation:
   strategy: optimal
   pi_max_nm2: 1.0e-3
   method: auto                # auto, fast or casadi
+  # minimise: supply_energy_j # what optimal minimises: energy_j (copper, default) or
+  #                           #   supply_energy_j (what the drives draw, docs/drivetrain.md)
   # brake_lag: true           # a brake with response_time_s lags its current
 
 # Metrics to minimise (docs/study.md, "objectives"): cost_usd (USD), mass_kg (kg),
@@ -108,6 +112,7 @@ constraints:
 #   {method: optuna, trials: 2000, seed: 1, sampler: nsga2}
 search:
   method: exhaustive
+  # ruled_out: skip           # do not evaluate designs the pre-flight bound rules out
 
 # The results folder (designs.csv, pareto.csv, summary.json, report.html), relative to this
 # file; `--out DIR` overrides it. It may not overlap the problem, catalogue or study folders.
@@ -153,6 +158,7 @@ brakes:
     # supply_voltage_v: 24      # the coil's supply, V, 0.01 .. 1e4: the current is at most V/R
     # drive_efficiency: 1.0     # the coil driver's efficiency, (0, 1], default 1
     # standby_power_w: 0        # power the driver draws at any current, W, 0 or 1e-6 .. 1e4
+    # rotor_inertia_kg_m2: 1e-4 # the rotor's inertia, kg*m^2, 0 or 1e-12 .. 10: felt at the rim
     # length_mm: 59             # envelope, mm, 0.1 .. 1e4
     # diameter_mm: 97           # mm, 0.1 .. 1e4
     vendor: LORD

@@ -72,6 +72,9 @@ def run(args: argparse.Namespace) -> int:
         from ..search.executors import check_scheduler_address
 
         check_scheduler_address(args.scheduler, "--scheduler")
+    from ..search.executors import tune_malloc
+
+    tune_malloc()  # this process is the command's own: evaluate in it as a worker would
     study = load_study(args.study)
     if args.design is not None:
         _check_design(study, args.design)

@@ -155,9 +155,16 @@ class MRBrake(Component):
         i [A] of τ [N·m], each of magnitude at most 1e6.  Required with
         ``model: poly5``, refused otherwise.
     response_time_s : float, optional
-        Torque response time constant, s (1e-6 to 10); informative.
+        Torque response time constant T, s (1e-6 to 10): with brake lag on
+        (``brake_lag``), the torque magnitude follows its current through a
+        first-order lag of this time constant (:mod:`sbwopt.allocation.lag`).
+    rotor_inertia_kg_m2 : float, optional
+        Inertia of the brake's rotor, kg·m² (0, or 1e-12 to 10): the brake path
+        adds N_b²·(J_rotor + J_in)·α at the handwheel whatever the current
+        (:mod:`sbwopt.allocation.drivetrain`).
     length_mm, diameter_mm : float, optional
-        Envelope, mm (0.1 to 1e4).
+        Envelope, mm (0.1 to 1e4): what ``design_space.envelope`` of a study
+        checks.
     supply_voltage_v : float, optional
         Voltage of the coil's supply, V (0.01 to 1e4); it bounds the coil
         current to V/R.
@@ -176,6 +183,7 @@ class MRBrake(Component):
         "coil_resistance_ohm": "ohm",
         "max_current_a": "A",
         "response_time_s": "s",
+        "rotor_inertia_kg_m2": "kg*m**2",
         "length_mm": "mm",
         "diameter_mm": "mm",
         "supply_voltage_v": "V",
@@ -186,6 +194,7 @@ class MRBrake(Component):
         "coil_resistance_ohm": (1e-4, 1e4),
         "max_current_a": (1e-4, MAX_CURRENT_A),
         "response_time_s": (1e-6, 10.0),
+        "rotor_inertia_kg_m2": (1e-12, 10.0),
         "length_mm": (0.1, 1e4),
         "diameter_mm": (0.1, 1e4),
         "supply_voltage_v": (1e-2, 1e4),
@@ -199,6 +208,7 @@ class MRBrake(Component):
     torque_from_current: Coefficients | None = None
     current_from_torque: Coefficients | None = None
     response_time_s: PositiveFloat | None = None
+    rotor_inertia_kg_m2: NonNegativeFloat | None = None
     length_mm: PositiveFloat | None = None
     diameter_mm: PositiveFloat | None = None
     supply_voltage_v: PositiveFloat | None = None

@@ -42,7 +42,8 @@ class Motor(Component):
     rotor_inertia_kg_m2 : float, optional
         Rotor inertia, kg·m² (0, or 1e-12 to 10).
     length_mm, diameter_mm : float, optional
-        Envelope, mm (0.1 to 1e4).
+        Envelope, mm (0.1 to 1e4): what ``design_space.envelope`` of a study
+        checks.
     drive_efficiency : float
         Efficiency of the motor's drive (amplifier) in (0, 1], default 1: the
         supply delivers the drive's output power divided by it.

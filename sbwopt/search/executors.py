@@ -1,16 +1,32 @@
 """Where groups of designs are evaluated: in this process, in local worker processes,
 or on a Dask distributed cluster.
 
-Every executor takes the same tasks and yields ``(group_key, rows)`` as groups
-finish; the rows do not depend on where they were computed, so a search gives
-identical files on any executor.  The problems are sent to each worker once
-(process initializer; Dask ``scatter``), not with every task.
+Every executor takes the same tasks and yields ``(group_key, block, line)`` as
+groups finish: the group's rows as a :class:`~sbwopt.search.journal.RowBlock`
+(columns, compact to send and to keep) and its journal line, encoded where the
+group was evaluated (:func:`~sbwopt.search.journal.record_line`), so the search
+process only writes it.  The rows do not depend on where they were computed,
+so a search gives identical files on any executor.  The problems are sent to each worker once
+(process initializer; Dask ``scatter``), not with every task.  A Dask task
+holds several consecutive groups when there are many small ones (at most
+:data:`DESIGNS_PER_DASK_TASK` designs, and at least 8 tasks per worker thread).
 
 A group whose evaluation raises does not stop the others: every other group
 is still evaluated and yielded (so the journal keeps it), and the failure is
 raised once they are done.  Local worker processes end when the search
 process dies, even by SIGKILL (``PR_SET_PDEATHSIG`` on Linux, and a watchdog
 thread that polls the parent's id everywhere).
+
+Every worker process (local, or a Dask worker on its first task), and the
+process of ``sbwopt pareto`` itself, keeps allocations up to 32 MiB on the
+heap and up to 64 MiB of freed heap before giving memory back (glibc
+``mallopt``, Linux only).  A group allocates and frees arrays of motors ×
+samples many times; handed back to the kernel at once (glibc's mmap
+threshold of 128 KiB, which Dask's nanny fixes there by starting workers
+with ``MALLOC_TRIM_THRESHOLD_=65536``), every allocation faults its pages in
+again, and a Dask worker spent about 1.5 times the CPU time on the same
+designs (benchmarks/bench_dask.py).  A process keeps the setting for its
+life: at most 64 MiB more resident memory per process.
 """
 
 from __future__ import annotations
@@ -18,6 +34,7 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
+import pickle
 import signal
 import sys
 import threading
@@ -33,15 +50,19 @@ from .._validation import is_scheduler_address
 from ..errors import SbwoptError, UsageError
 from ..trace import Trace
 from .evaluate import AllocationSpec, evaluate_group
+from .journal import RowBlock, record_line
 
 __all__ = [
     "GroupTask",
+    "GroupOutput",
     "make_executor",
     "InlineExecutor",
     "LocalExecutor",
     "DaskExecutor",
     "check_scheduler_address",
     "NO_WORKER_WAIT_S",
+    "DESIGNS_PER_DASK_TASK",
+    "tune_malloc",
 ]
 
 #: seconds a Dask run waits with no worker in the cluster before it gives up
@@ -51,6 +72,39 @@ _DASK_POLL_S = 0.2
 #: seconds between a worker's checks that the search process still lives
 _WATCH_S = 0.5
 _PR_SET_PDEATHSIG = 1
+#: glibc ``mallopt`` parameters (malloc.h) and the values the evaluation processes use, bytes
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+MMAP_THRESHOLD_BYTES = 32 * 2**20
+TRIM_THRESHOLD_BYTES = 64 * 2**20
+_MALLOC_TUNED = False
+
+
+def tune_malloc() -> bool:
+    """Keep the evaluation's large temporary arrays on the heap of this process.
+
+    Sets glibc's mmap threshold to :data:`MMAP_THRESHOLD_BYTES` and its trim
+    threshold to :data:`TRIM_THRESHOLD_BYTES` (once per process; later calls
+    do nothing).  Called in every worker process and by ``sbwopt pareto`` in
+    its own process; never by the library's search functions in the process
+    that calls them (they leave a caller's malloc settings alone).
+
+    Returns
+    -------
+    bool
+        Whether the settings are in force (False off Linux, or with a C
+        library that refuses them; the search is then only slower).
+    """
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED or not sys.platform.startswith("linux"):
+        return _MALLOC_TUNED
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    ok = mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES) == 1
+    _MALLOC_TUNED = ok and mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES) == 1
+    return _MALLOC_TUNED
 
 
 def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
@@ -85,7 +139,7 @@ def _group_failure(key: str, exc: BaseException) -> SbwoptError:
 
 def _collect(
     results: Iterable[tuple[GroupTask, Callable[[], Any]]],
-) -> Iterator[tuple[str, list[dict[str, Any]]]]:
+) -> Iterator[GroupOutput]:
     """Yield each result; remember the first failure and raise it at the end."""
     failure: SbwoptError | None = None
     cause: BaseException | None = None
@@ -115,11 +169,17 @@ class GroupTask:
     indices: tuple[int, ...]
 
 
-def _rows(task: GroupTask, traces, weights, spec) -> tuple[str, list[dict[str, Any]]]:
+#: what an executor yields per finished group: its key, its rows as columns, its journal line
+GroupOutput = tuple[str, RowBlock, bytes]
+
+
+def _rows(task: GroupTask, traces, weights, spec, progress=None) -> GroupOutput:
     evals = evaluate_group(
-        task.spring, task.brake, task.motors, task.indices, traces, weights, spec
+        task.spring, task.brake, task.motors, task.indices, traces, weights, spec, progress
     )
-    return task.key, [e.to_row() for e in evals]
+    rows = [e.to_row() for e in evals]
+    del evals
+    return task.key, RowBlock(rows), record_line(task.key, rows)
 
 
 class InlineExecutor:
@@ -131,9 +191,11 @@ class InlineExecutor:
     def __init__(self, traces: Sequence[Trace], weights: Sequence[float], spec: AllocationSpec):
         self._args = (list(traces), list(weights), spec)
 
-    def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
-        """Yield ``(key, rows)`` per task."""
-        yield from _collect((task, partial(_rows, task, *self._args)) for task in tasks)
+    def run(
+        self, tasks: Iterable[GroupTask], progress: Callable[[int], None] | None = None
+    ) -> Iterator[GroupOutput]:
+        """Yield ``(key, block, line)`` per task; ``progress`` hears of designs within a group."""
+        yield from _collect((t, partial(_rows, t, *self._args, progress)) for t in tasks)
 
     def close(self) -> None:
         """Nothing to release."""
@@ -168,6 +230,7 @@ def _init_worker(parent_pid, traces, weights, spec) -> None:
     global _STATE
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    tune_malloc()
     _STATE = (traces, weights, spec)
 
 
@@ -193,8 +256,9 @@ class LocalExecutor:
             initargs=(os.getpid(), list(traces), list(weights), spec),
         )
 
-    def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
-        """Yield ``(key, rows)`` as tasks finish, keeping a bounded number in flight."""
+    def run(self, tasks: Iterable[GroupTask], progress=None) -> Iterator[GroupOutput]:
+        """Yield ``(key, block, line)`` as tasks finish, keeping a bounded number in flight
+        (``progress`` is not called: a worker reports whole groups)."""
         yield from _collect(self._finished(tasks))
 
     def _finished(self, tasks: Iterable[GroupTask]):
@@ -236,9 +300,42 @@ def _pool_broken() -> UsageError:
     )
 
 
-def _dask_work(task: GroupTask, state):
+#: at most this many designs in one Dask task (a task is one or more whole groups)
+DESIGNS_PER_DASK_TASK = 32
+#: a Dask run makes at least this many tasks per worker thread, for an even load
+_DASK_TASKS_PER_THREAD = 8
+
+
+def _batches(tasks: Sequence[GroupTask], threads: int) -> list[list[GroupTask]]:
+    """Consecutive small groups joined into Dask tasks: the few ms of scheduling per task
+    are negligible next to a group of 40 designs, not next to a group of 4; a group of
+    more than half :data:`DESIGNS_PER_DASK_TASK` designs is a task of its own."""
+    largest = max((len(t.indices) for t in tasks), default=1)
+    per = max(
+        1,
+        min(
+            len(tasks) // (_DASK_TASKS_PER_THREAD * max(threads, 1)),
+            DESIGNS_PER_DASK_TASK // max(largest, 1),
+        ),
+    )
+    return [list(tasks[i : i + per]) for i in range(0, len(tasks), per)]
+
+
+def _dask_work(tasks: list[GroupTask], state) -> list[tuple[bool, Any]]:
+    """``(True, (key, block, line))`` per group, or ``(False, error)`` for a group that raised."""
+    tune_malloc()
     traces, weights, spec = state
-    return _rows(task, traces, weights, spec)
+    out: list[tuple[bool, Any]] = []
+    for task in tasks:
+        try:
+            out.append((True, _rows(task, traces, weights, spec)))
+        except Exception as exc:
+            try:
+                pickle.dumps(exc)
+            except Exception:
+                exc = RuntimeError(f"{type(exc).__name__}: {exc}")
+            out.append((False, exc))
+    return out
 
 
 class DaskExecutor:
@@ -312,8 +409,8 @@ class DaskExecutor:
             "finished groups are kept; restart the cluster and run the study again to resume",
         )
 
-    def run(self, tasks: Iterable[GroupTask]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
-        """Yield ``(key, rows)`` as tasks finish on the cluster.
+    def run(self, tasks: Iterable[GroupTask], progress=None) -> Iterator[GroupOutput]:
+        """Yield ``(key, block, line)`` as tasks finish on the cluster (``progress`` is not called).
 
         Raises
         ------
@@ -327,7 +424,8 @@ class DaskExecutor:
     def _finished(self, tasks: Iterable[GroupTask]):
         try:
             pending = {
-                self._client.submit(_dask_work, t, self._state, pure=False): t for t in tasks
+                self._client.submit(_dask_work, batch, self._state, pure=False): batch
+                for batch in _batches(list(tasks), self.workers)
             }
         except Exception as exc:
             raise self._lost(exc) from None
@@ -336,14 +434,16 @@ class DaskExecutor:
         while pending:
             done = [f for f in pending if f.done()]
             for fut in done:
-                task = pending.pop(fut)
+                batch = pending.pop(fut)
                 if fut.status == "error":
                     err = fut.exception()
                     if _is_cluster_failure(err):
                         raise self._lost(err) from None
-                    yield task, partial(_raise, err)
+                    for task in batch:
+                        yield task, partial(_raise, err)
                 elif fut.status == "finished":
-                    yield task, fut.result
+                    for task, (ok, value) in zip(batch, fut.result(), strict=True):
+                        yield task, partial(_identity if ok else _raise, value)
                 else:  # cancelled: its worker, its input data or the scheduler was lost
                     raise self._lost(None) from None
             if done or not pending:
@@ -389,6 +489,10 @@ class DaskExecutor:
 
 def _raise(exc: BaseException) -> NoReturn:
     raise exc
+
+
+def _identity(value: Any) -> Any:
+    return value
 
 
 def _is_cluster_failure(exc: BaseException | None) -> bool:

@@ -17,6 +17,7 @@ with the same trials as an uninterrupted one (the exhaustive search does).
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 from ..errors import InputFileError
@@ -133,6 +134,12 @@ def _search(study, space, spec: AllocationSpec, db, key: str, progress):
         sampler=make_sampler(cfg.sampler or "nsga2", cfg.seed or 0),
         load_if_exists=True,
     )
+    if ostudy.metric_names is None:
+        # the objectives' names, as optuna-dashboard and ``study.metric_names`` show them;
+        # optuna marks the call experimental, which says nothing about this use
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            ostudy.set_metric_names(objectives)
     on_trial = _trial_constraints()
     rows: dict[int, dict[str, Any]] = {}
     finished = 0

@@ -54,6 +54,10 @@ __all__ = [
     "passive_residual_nm",
     "pi_lower_bound",
     "BOUND_RTOL",
+    "RULED_OUT",
+    "RuledOut",
+    "ruled_out",
+    "study_pi_bound",
     "TIMED_DESIGNS",
 ]
 
@@ -189,7 +193,7 @@ def pi_lower_bound(
     for opt in space.brakes[1:]:
         brake, stage = option_parts(opt)
         bs = design_of(None, opt, None).brake_stage
-        jb = float(bs.reflected_inertia_kg_m2(getattr(brake, "rotor_inertia_kg_m2", None) or 0.0))
+        jb = float(bs.reflected_inertia_kg_m2(brake.rotor_inertia_kg_m2 or 0.0))
         tq, _ = brake_table(brake)
         c_b = float(bs.ratio / bs.efficiency)
         brake_terms.append(
@@ -272,6 +276,10 @@ class Preflight:
         Designs whose bound exceeds the budget on some problem.
     bound_computed : bool
         False when the space was too large for the bound.
+    envelope_excluded : tuple of (str, str)
+        Motors and brakes the study's envelope left out of the space, with why.
+    skip_ruled_out : bool
+        Whether the search skips the ruled-out designs (``search.ruled_out: skip``).
     """
 
     study_name: str
@@ -299,6 +307,8 @@ class Preflight:
     pi_budget_nm2: float | None = None
     budget_out_of_reach: int = 0
     bound_computed: bool = True
+    envelope_excluded: tuple[tuple[str, str], ...] = field(default=())
+    skip_ruled_out: bool = False
 
     def text(self) -> str:
         """The one-paragraph summary ``sbwopt pareto`` prints before it evaluates."""
@@ -309,6 +319,13 @@ class Preflight:
             f"{_options(self.motor_options, self.motors, 'motor', self.motor_drives)}, less "
             f"the empty design; each on {self.problems} problems ({self.samples} samples)."
         ]
+        if self.envelope_excluded:
+            shown = ", ".join(f"{pid} ({why})" for pid, why in self.envelope_excluded[:8])
+            more = len(self.envelope_excluded) - 8
+            out.append(
+                f"The envelope leaves out {len(self.envelope_excluded)} parts: {shown}"
+                + (f" and {more} more." if more > 0 else ".")
+            )
         if self.estimate_s is not None and self.seconds_per_design_sample is not None:
             on = (
                 f"on {self.workers} worker{'s' if self.workers != 1 else ''}"
@@ -336,7 +353,12 @@ class Preflight:
                     f"The constraint pi_nm2 <= {self.pi_limit_nm2:g} provably rules out {n} "
                     f"designs (continuous-rating bound, docs/study.md): {whole}"
                     f"{self.ruled_out_without_motor} of the {self.without_motor} designs "
-                    f"without a motor, and {rest} others."
+                    f"without a motor, and {rest} others; "
+                    + (
+                        "they are skipped (search.ruled_out: skip)."
+                        if self.skip_ruled_out
+                        else "they are evaluated anyway (search: {ruled_out: skip} skips them)."
+                    )
                 )
             else:
                 out.append(
@@ -359,6 +381,7 @@ class Preflight:
         d = asdict(self)
         d["ruled_out"] = list(self.ruled_out)
         d["ruled_out_motors"] = list(self.ruled_out_motors)
+        d["envelope_excluded"] = [list(e) for e in self.envelope_excluded]
         return d
 
 
@@ -394,6 +417,88 @@ def _timing(study, space: DesignSpace, spec, n: int = TIMED_DESIGNS) -> tuple[fl
     evaluate_group(spring, brake, motors, list(range(len(motors))), [trace], [1.0], spec)
     dt = time.perf_counter() - t0
     return dt / (len(motors) * trace.n), len(motors)
+
+
+def study_pi_bound(study, space: DesignSpace) -> PIBound | None:
+    """:func:`pi_lower_bound` of a study's space on the demand its parts render.
+
+    None where the space is too large for the bound (more than 2e7 design-problems).
+    """
+    if len(space) * len(study.traces) > _BOUND_LIMIT:
+        return None
+    from ..allocation.drivetrain import rendered_demand  # the parts render τ_req − J_hw·α
+
+    j_hw = study.config.allocation.handwheel_inertia_kg_m2
+    rendered = [rendered_demand(tr, j_hw) for tr in study.traces]
+    return pi_lower_bound(space, rendered, study.problem_weights)
+
+
+@dataclass(frozen=True)
+class RuledOut:
+    """The designs a study's ``pi_nm2`` maximum provably rules out (the PI lower bound).
+
+    Attributes
+    ----------
+    mask : ndarray of bool, shape (designs,)
+        True where the bound exceeds the maximum, in design-index order.
+    bound_nm2 : ndarray, shape (designs,)
+        The weighted-mean PI bound of every design, (N·m)².
+    limit_nm2 : float
+        The maximum, (N·m)².
+    """
+
+    mask: np.ndarray
+    bound_nm2: np.ndarray
+    limit_nm2: float
+
+    def row(self, index: int, design: Design) -> dict[str, Any]:
+        """The ``designs.csv`` row of a design skipped for its bound: no metric, not rated."""
+        from ..metrics import METRIC_NAMES
+
+        row: dict[str, Any] = {
+            "design_index": int(index),
+            "design_id": design.design_id,
+            "spring_id": design.spring.id if design.spring is not None else "",
+            "brake_id": design.brake.id if design.brake is not None else "",
+            "motor_id": design.motor.id if design.motor is not None else "",
+            "transmission_id": design.transmission_id,
+            "transmission_ratio": design.transmission_ratio,
+            "spring_rate_nm_per_rad": design.spring_rate_nm_per_rad,
+        }
+        row.update({name: math.nan for name in METRIC_NAMES})
+        row.update(
+            rated=False,
+            pi_budget_met=None,
+            status=RULED_OUT,
+            violations=(
+                f"not evaluated: its PI is at least {self.bound_nm2[index]:.4g} (N·m)² "
+                f"(continuous-rating bound), above the constraint pi_nm2 <= "
+                f"{self.limit_nm2:g}"
+            ),
+        )
+        return row
+
+
+#: the status of a design the search skipped because a bound rules it out
+RULED_OUT = "ruled_out"
+
+
+def ruled_out(study, space: DesignSpace) -> RuledOut | None:
+    """The designs the ``pi_nm2`` constraint provably rules out, or None.
+
+    None where the study has no ``pi_nm2`` maximum or the space is too large
+    for the bound.  A design is ruled out when its PI lower bound exceeds the
+    maximum by more than :data:`BOUND_RTOL` relative: whatever the allocation,
+    it cannot be feasible.
+    """
+    cfg = study.constraints.get("pi_nm2")
+    if cfg is None or cfg.max is None:
+        return None
+    bound = study_pi_bound(study, space)
+    if bound is None:
+        return None
+    limit = float(cfg.max)
+    return RuledOut(bound.mean_nm2 > limit * (1.0 + BOUND_RTOL), bound.mean_nm2, limit)
 
 
 def preflight(
@@ -465,13 +570,13 @@ def preflight(
         timed_designs=timed,
         pi_limit_nm2=limit,
         pi_budget_nm2=budget,
+        envelope_excluded=study.envelope_excluded,
+        skip_ruled_out=study.config.search.ruled_out == "skip",
     )
     if len(space) * len(study.traces) > _BOUND_LIMIT:
         return Preflight(**counts, bound_computed=False)
-    from ..allocation.drivetrain import rendered_demand  # the parts render τ_req − J_hw·α
-
-    rendered = [rendered_demand(tr, a.handwheel_inertia_kg_m2) for tr in study.traces]
-    bound = pi_lower_bound(space, rendered, study.problem_weights)
+    bound = study_pi_bound(study, space)
+    assert bound is not None, "the space is within the bound's limit"
     _, _, m_opt = space.choice_at(np.arange(len(space)))
     motor_ids = np.array(
         [

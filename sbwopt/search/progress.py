@@ -6,10 +6,12 @@ line is written at least every ``interval_s`` seconds, and once at the end::
 
     [12:01:05] 312/1439 designs (21.7 %), 10.4 designs/s, about 1 min 48 s left
 
-The count moves as units of work finish (a spring/brake group adds its number
-of designs at once); a heartbeat thread keeps the lines coming while a long
-group is still running, so a log never falls silent for longer than the
-interval.  A quiet progress (``quiet=True``, or no stream) writes nothing.
+The count moves as units of work finish: a spring/brake group adds its number
+of designs when it ends (:meth:`Progress.update`), and an evaluation that
+reports designs while its group still runs (:meth:`Progress.advance`, a chunk
+of motors at a time) moves it sooner, without counting them twice when the
+group ends.  A heartbeat thread keeps the lines coming while a long group is
+still running, so a log never falls silent for longer than the interval.  A quiet progress (``quiet=True``, or no stream) writes nothing.
 """
 
 from __future__ import annotations
@@ -100,6 +102,7 @@ class Progress:
         self.stream = stream
         self.label = label
         self.done = 0
+        self._ahead = 0  # units advance() counted before their group's update()
         self._clock = clock if clock is not None else time.monotonic
         self._stamp = stamp if stamp is not None else (lambda: time.strftime("%H:%M:%S"))
         self._interval = float(interval_s)
@@ -142,13 +145,38 @@ class Progress:
         )
 
     def update(self, n: int) -> None:
-        """Add ``n`` finished units and show the count if due."""
+        """Add ``n`` finished units (one unit of work, e.g. a group) and show the count if due.
+
+        Units this work already reported through :meth:`advance` are not
+        counted again.
+        """
         with self._lock:
-            self.done += int(n)
-            if self.mode == "bar":
-                self._bar.update(int(n))
-            elif self.mode == "lines" and self._clock() - self._last_line >= self._interval:
-                self._write_line()
+            n = int(n)
+            early = min(self._ahead, max(n, 0))
+            self._ahead -= early
+            self._add(n - early)
+
+    def advance(self, n: int) -> None:
+        """Add ``n`` units finished inside a unit of work that is still running.
+
+        The group's :meth:`update` later counts only what it did not report
+        here, so a group that reports its designs in chunks moves the count
+        as they finish and ends at the same total.
+        """
+        with self._lock:
+            n = max(int(n), 0)
+            self._ahead += n
+            self._add(n)
+
+    def _add(self, n: int) -> None:
+        """Count ``n`` units and show them (the lock held)."""
+        if n <= 0:
+            return
+        self.done += n
+        if self.mode == "bar":
+            self._bar.update(n)
+        elif self.mode == "lines" and self._clock() - self._last_line >= self._interval:
+            self._write_line()
 
     def poll(self) -> None:
         """Write a line if one is due though no unit finished (what the heartbeat calls)."""

@@ -17,7 +17,8 @@ import json
 import math
 import os
 import re
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Protocol, cast
@@ -299,8 +300,8 @@ class SearchResult:
         }
         name = str((self.summary.get("study") or {}).get("name", ""))
         try:
-            atomic_write_text(files["designs"], _csv(self.designs))
-            atomic_write_text(files["pareto"], _csv(self.front))
+            _write_csv(files["designs"], self.designs)
+            _write_csv(files["pareto"], self.front)
             atomic_write_text(files["pareto_json"], pareto_json(self.front, self.objectives, name))
             atomic_write_text(
                 files["pareto_md"], pareto_markdown(self.front, self.objectives, name)
@@ -343,8 +344,141 @@ def default_report_writer() -> ReportWriter:
     return writer
 
 
+#: how ``designs.csv``, ``pareto.csv`` and ``chosen/*.csv`` write a float: 10 significant digits
+FLOAT_FORMAT = "%.10g"
+#: characters that make the csv module consider quoting a text cell (a superset of its rule)
+_SPECIAL = re.compile(r'[,"\r\n]')
+#: a float column with at most this share of distinct values is formatted once per value
+_DISTINCT_SHARE = 0.25
+
+
+def _float_cells(values: np.ndarray) -> list[str]:
+    """Each value as ``FLOAT_FORMAT`` text, NaN as an empty cell (as pandas writes it).
+
+    A column with few distinct values (catalogue parameters, zeros) formats each
+    distinct bit pattern once (so ``-0.0`` stays ``-0``).
+    """
+    a = np.ascontiguousarray(values, dtype=np.float64)
+    if a.size == 0:
+        return []
+    bits = a.view(np.int64)
+    uniq, inverse = np.unique(bits, return_inverse=True)
+    if uniq.size <= _DISTINCT_SHARE * a.size:
+        texts = [FLOAT_FORMAT % v for v in uniq.view(np.float64).tolist()]
+        table = np.array(["" if t == "nan" else t for t in texts], dtype=object)
+        return table[inverse.ravel()].tolist()
+    cells = [FLOAT_FORMAT % v for v in a.tolist()]
+    for i in np.flatnonzero(np.isnan(a)).tolist():
+        cells[i] = ""
+    return cells
+
+
+def _text_cells(values: list[Any]) -> list[str]:
+    """Cells of a column of any other kind: ``str`` of each value, missing ones empty."""
+    out: list[str] = []
+    for v in values:
+        if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)):
+            out.append("")
+        else:
+            out.append(str(v))
+    return out
+
+
+def _quoted(cells: list[str]) -> list[str]:
+    """The cells as the csv module writes them: those with a comma, quote or newline quoted."""
+    if not any(_SPECIAL.search(c) for c in cells):
+        return cells
+    import csv
+    import io
+
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    out = []
+    for c in cells:
+        if c and _SPECIAL.search(c):
+            buf.seek(0)
+            buf.truncate()
+            writer.writerow([c])
+            c = buf.getvalue()[:-1]
+        out.append(c)
+    return out
+
+
+#: rows of a table formatted at a time (the text of one chunk is held, never the whole file's)
+CSV_CHUNK_ROWS = 20_000
+
+
+def _csv_chunks(df: pd.DataFrame, chunk_rows: int = CSV_CHUNK_ROWS) -> Iterator[str]:
+    """``df.to_csv(index=False, float_format=FLOAT_FORMAT, lineterminator="\\n")`` in pieces.
+
+    The same text, byte for byte, ``chunk_rows`` rows at a time: each float
+    column formatted with ``%.10g`` at once (NaN empty), booleans
+    ``True``/``False``, other cells ``str`` of the value (missing ones empty),
+    quoted as the csv module quotes them; the rows joined in C.  A frame with
+    a column of another kind (a categorical, a nullable number), duplicate
+    names or a single column goes through pandas.
+    """
+    names = [str(c) for c in df.columns]
+    kinds = []
+    for name in df.columns:
+        dtype = df[name].dtype
+        if dtype in (np.float64, np.float32):
+            kinds.append("f")
+        elif dtype == np.bool_:
+            kinds.append("b")
+        elif dtype.kind in "iu":
+            kinds.append("i")
+        elif dtype.kind == "O" or isinstance(dtype, pd.StringDtype):
+            kinds.append("t")
+        else:
+            kinds.append("")
+    if len(set(names)) != len(names) or len(names) < 2 or "" in kinds:
+        # one column: csv quotes an empty cell; the others are rare enough for pandas
+        yield df.to_csv(index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+        return
+    yield ",".join(_quoted(names)) + "\n"
+    for lo in range(0, len(df), chunk_rows):
+        part = df.iloc[lo : lo + chunk_rows]
+        columns: list[list[str]] = []
+        for j, kind in enumerate(kinds):
+            col = part.iloc[:, j]
+            if kind == "f":
+                columns.append(_float_cells(col.to_numpy()))
+            elif kind == "b":
+                columns.append(np.where(col.to_numpy(), "True", "False").tolist())
+            elif kind == "i":
+                columns.append([str(v) for v in col.to_numpy().tolist()])
+            else:
+                columns.append(_quoted(_text_cells(col.tolist())))
+        yield "\n".join(map(",".join, zip(*columns, strict=True))) + "\n"
+
+
 def _csv(df: pd.DataFrame) -> str:
-    return df.to_csv(index=False, float_format="%.10g", lineterminator="\n")
+    """The whole CSV text of ``df`` (:func:`_csv_chunks` joined)."""
+    return "".join(_csv_chunks(df))
+
+
+def _write_csv(path: Path, df: pd.DataFrame) -> Path:
+    """Write ``df`` as CSV to ``path`` atomically, a chunk of rows at a time.
+
+    As :func:`~sbwopt._io.atomic_write_text` (a temporary file in the same
+    folder, synced, then renamed over ``path``), without the whole text in memory.
+    """
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:40]}.", suffix=".tmp")
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        with os.fdopen(fd, "wb") as fh:
+            for chunk in _csv_chunks(df):
+                fh.write(chunk.encode("utf-8"))
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
 
 
 def _write_chosen(out: Path, chosen: Sequence[AllocationResult]) -> dict[str, Path]:

@@ -20,6 +20,10 @@ separate step :meth:`SearchResult.write`; :func:`run_study` does both, as
 
 Only per-design metrics are kept (a few dozen numbers per design), never the
 time series, so memory grows with the number of designs, not with samples.
+Each finished group is kept as columns (a
+:class:`~sbwopt.search.journal.RowBlock`), and the table of every design is
+built from them once, column by column: about 1.3 KiB per design at the peak
+(the violation sentences are most of it), ~1.6 GB for 10^6 designs.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from __future__ import annotations
 import json
 import tempfile
 import time
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,7 +46,7 @@ from ..reference import NO_REFERENCES
 from .compare import comparable, objective_floors
 from .evaluate import AllocationSpec
 from .executors import GroupTask, check_scheduler_address, make_executor
-from .journal import Journal, fingerprint
+from .journal import Journal, RowBlock, fingerprint, rows_frame
 from .placement import place_references
 from .progress import Progress
 from .result import (
@@ -81,6 +86,7 @@ def _spec(study) -> AllocationSpec:
         a.method or "auto",
         brake_lag=a.brake_lag,
         handwheel_inertia_kg_m2=a.handwheel_inertia_kg_m2,
+        minimise=a.minimise or "energy_j",
     )
 
 
@@ -148,13 +154,17 @@ def _met(column: pd.Series) -> np.ndarray:
     return column.map(lambda x: x is True or x == "True" or x == 1).to_numpy(bool)
 
 
-def _choose(df: pd.DataFrame, objectives, pi_budget_nm2: float | None = None) -> _Choice:
+def _choose(
+    df: pd.DataFrame, objectives, pi_budget_nm2: float | None = None, floors=None
+) -> _Choice:
     """The design the report shows by default: among the front designs that meet the PI
     budget (else the whole front), the one nearest the ideal point in normalised objectives.
 
     A design meets the budget when its allocation's PI is within ``pi_budget_nm2`` on every
     problem (the optimal allocation's budget; the heuristic has none, and then the whole front
-    is ranked).
+    is ranked).  Objectives are ranked as the front compares them (``comparable`` with
+    ``floors``): values that tie there (the PI of designs that all meet the budget) span
+    nothing, so round-off in their last digits cannot decide the choice.
     """
     front = df[df["pareto"]]
     feasible = df["feasible"].to_numpy(bool) if "feasible" in df else df["pareto"].to_numpy(bool)
@@ -190,6 +200,8 @@ def _choose(df: pd.DataFrame, objectives, pi_budget_nm2: float | None = None) ->
                 "larger budget may"
             )
     v = front[list(objectives)].to_numpy(float)
+    if floors is not None:
+        v = comparable(v, floors)
     span = v.max(axis=0) - v.min(axis=0)
     z = (v - v.min(axis=0)) / np.where(span > 0, span, 1.0)
     chosen = str(front["design_id"].iloc[int(np.argmin(np.linalg.norm(z, axis=1)))])
@@ -344,7 +356,7 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
     if study.config.search.method == "optuna":
         rows, info = _optuna(study, space, spec, out, key, progress_stream)
         search_info.update(info)
-        ev = _Evaluation(rows, info["designs_evaluated_this_run"], 0, "inline", 1)
+        ev = _Evaluation(rows_frame([rows]), info["designs_evaluated_this_run"], 0, "inline", 1)
         if len(space) <= EXACT_FRONT_LIMIT:
             exact = _exhaustive(
                 study,
@@ -356,7 +368,7 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
                 scheduler,
                 progress_stream,
             )
-            search_info["exact_front"] = _hypervolume_share(study, rows, exact.rows, floors)
+            search_info["exact_front"] = _hypervolume_share(study, rows, exact.frame, floors)
     else:
         ev = _exhaustive(
             study,
@@ -370,14 +382,16 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
         )
     t_eval = time.perf_counter() - t_eval
     # ---- table, feasibility, front
-    df = pd.DataFrame(ev.rows)
+    df = ev.take_frame()
     if df.empty:
         raise UsageError(
             "the design space produced no evaluation",
             study.where("design_space"),
             "check the design space",
         )
-    df = df.sort_values("design_index", kind="stable").reset_index(drop=True)
+    if not df["design_index"].is_monotonic_increasing:  # groups finish in any order
+        df = df.sort_values("design_index", kind="stable")
+    df = df.reset_index(drop=True)
     for col in ("spring_id", "brake_id", "motor_id", "transmission_id", "violations", "status"):
         df[col] = df[col].fillna("").astype(str)
     rated = df["rated"].astype(bool).to_numpy()
@@ -392,13 +406,18 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
             if part:
                 statuses[part] = statuses.get(part, 0) + 1
     a = study.config.allocation
-    choice = _choose(df, objectives, a.pi_max_nm2 if a.strategy == "optimal" else None)
+    choice = _choose(df, objectives, a.pi_max_nm2 if a.strategy == "optimal" else None, floors)
     summary: dict[str, Any] = {
         "study": {"name": study.name, "file": str(study.path)},
         "sbwopt_version": __version__,
         "objectives": objectives,
         "constraints": {k: v.model_dump(exclude_none=True) for k, v in study.constraints.items()},
-        "allocation": {"strategy": a.strategy, "pi_max_nm2": a.pi_max_nm2, "method": a.method},
+        "allocation": {
+            "strategy": a.strategy,
+            "pi_max_nm2": a.pi_max_nm2,
+            "method": a.method,
+            "minimise": a.minimise,
+        },
         "search": {**study.config.search.model_dump(exclude_none=True), **search_info},
         "problems": [
             {"file": str(p), "weight": w, "samples": tr.n}
@@ -413,8 +432,12 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
             "rated": int(rated.sum()),
             "feasible": int(df["feasible"].sum()),
             "pareto": int(len(front)),
+            "skipped_ruled_out": int((df["status"] == "ruled_out").sum()),
         },
         "executor": {"kind": ev.executor, "workers": ev.workers},
+        "envelope_excluded": [
+            {"id": pid, "reason": why} for pid, why in getattr(study, "envelope_excluded", ())
+        ],
         "comparison_floors": {k: float(f) for k, f in zip(objectives, floors, strict=True)},
         "front": [str(x) for x in front["design_id"]],
         "references": place_references(
@@ -469,37 +492,68 @@ def _feasible(df: pd.DataFrame, study, objectives) -> np.ndarray:
 EXACT_FRONT_LIMIT = 20_000
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Evaluation:
-    """Rows of every design evaluated, and how the run went."""
+    """Rows of every design evaluated (one table), and how the run went."""
 
-    rows: list[dict[str, Any]]
+    frame: pd.DataFrame | None
     evaluated: int  # designs evaluated by this run
     resumed: int  # designs taken from the journal
     executor: str  # "inline", "processes", "dask", or "none" (nothing to evaluate)
     workers: int
+
+    def take_frame(self) -> pd.DataFrame:
+        """The table, handed over (the evaluation holds it no longer, so it is not kept twice)."""
+        frame, self.frame = self.frame, None
+        if frame is None:
+            raise ValueError("the evaluation's table was already taken")
+        return frame
 
 
 class _MemoryJournal:
     """The :class:`~sbwopt.search.journal.Journal` interface, kept in memory (a run without one)."""
 
     def __init__(self) -> None:
-        self._groups: dict[str, list[dict[str, Any]]] = {}
+        self._groups: dict[str, RowBlock] = {}
 
     def done(self, group: str) -> bool:
         return group in self._groups
 
-    def append(self, group: str, rows: list[dict[str, Any]]) -> None:
-        self._groups[group] = rows
+    def append(self, group: str, rows, line: bytes | None = None) -> None:
+        self._groups[group] = rows if isinstance(rows, RowBlock) else RowBlock(rows)
 
-    def rows(self) -> list[dict[str, Any]]:
-        return [r for rows in self._groups.values() for r in rows]
+    def take_frame(self, extra=()) -> pd.DataFrame:
+        return rows_frame([*self._groups.values(), RowBlock(extra)])
 
     def __enter__(self) -> _MemoryJournal:
         return self
 
     def __exit__(self, *exc: object) -> None:
         pass
+
+
+class _ExpectedDesigns(Mapping[str, list[tuple[int, str]]]):
+    """Group key -> the ``(design_index, design_id)`` of its designs, built when asked.
+
+    The journal asks for the groups it finds in its file only; a table of every
+    design's id built up front would cost ~150 bytes per design for nothing on a
+    fresh run.
+    """
+
+    def __init__(self, tasks: list[GroupTask], space) -> None:
+        self._tasks = {t.key: t for t in tasks}
+        self._space = space
+
+    def __getitem__(self, key: str) -> list[tuple[int, str]]:
+        t = self._tasks[key]
+        designs = self._space.designs(t.indices)
+        return [(int(i), d.design_id) for i, d in zip(t.indices, designs, strict=True)]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._tasks)
+
+    def __len__(self) -> int:
+        return len(self._tasks)
 
 
 def _exhaustive(
@@ -518,12 +572,10 @@ def _exhaustive(
         )
         for g in space.by_spring_brake()
     ]
-    expected = {
-        t.key: [
-            (int(i), d.design_id) for i, d in zip(t.indices, space.designs(t.indices), strict=True)
-        ]
-        for t in tasks
-    }
+    skipped: list[dict[str, Any]] = []
+    if study.config.search.ruled_out == "skip":
+        tasks, skipped = _skip_ruled_out(study, space, tasks)
+    expected = _ExpectedDesigns(tasks, space)
     store = _MemoryJournal() if journal_path is None else Journal(journal_path, key, expected)
     with store as journal:
         pending = [t for t in tasks if not journal.done(t.key)]
@@ -534,14 +586,42 @@ def _exhaustive(
             executor = make_executor(study.traces, study.problem_weights, spec, workers, scheduler)
             bar = Progress(n_pending, progress_stream, label="designs")
             try:
-                for gkey, rows in executor.run(pending):
-                    journal.append(gkey, rows)
-                    bar.update(max(len(rows), 1))
+                for gkey, block, line in executor.run(pending, progress=bar.advance):
+                    journal.append(gkey, block, line)
+                    bar.update(max(len(block), 1))
             finally:
                 bar.close()
                 executor.close()
             kind, n_workers = executor.kind, executor.workers
-        return _Evaluation(journal.rows(), n_pending, resumed, kind, n_workers)
+        frame = journal.take_frame(skipped)
+        return _Evaluation(frame, n_pending, resumed, kind, n_workers)
+
+
+def _skip_ruled_out(study, space, tasks: list[GroupTask]):
+    """The tasks without the designs the pre-flight bound rules out, and those designs' rows."""
+    from .preflight import ruled_out
+
+    out = ruled_out(study, space)
+    if out is None or not out.mask.any():
+        return tasks, []
+    kept: list[GroupTask] = []
+    for t in tasks:
+        keep = [j for j, i in enumerate(t.indices) if not out.mask[i]]
+        if len(keep) == len(t.indices):
+            kept.append(t)
+        elif keep:
+            kept.append(
+                GroupTask(
+                    t.key,
+                    t.spring,
+                    t.brake,
+                    tuple(t.motors[j] for j in keep),
+                    tuple(t.indices[j] for j in keep),
+                )
+            )
+    idx = np.flatnonzero(out.mask)
+    rows = [out.row(int(i), d) for i, d in zip(idx, space.designs(idx), strict=True)]
+    return kept, rows
 
 
 def _hypervolume_share(study, found_rows, exact_rows, floors) -> dict[str, Any]:
@@ -551,7 +631,7 @@ def _hypervolume_share(study, found_rows, exact_rows, floors) -> dict[str, Any]:
     obj = list(study.objectives)
 
     def front(rows):
-        d = pd.DataFrame(rows)
+        d = rows.copy() if isinstance(rows, pd.DataFrame) else pd.DataFrame(rows)
         d["status"] = d["status"].fillna("").astype(str)
         ok = _feasible(d, study, obj)
         v = comparable(d[obj].to_numpy(float), floors)

@@ -65,6 +65,8 @@ class Study:
     output_dir : Path
         Where results go: ``output`` relative to the study file, else
         ``<study dir>/out/<name>``.
+    envelope_excluded : tuple of (str, str)
+        The motors and brakes ``design_space.envelope`` left out, with why.
     """
 
     path: Path
@@ -84,6 +86,7 @@ class Study:
     references: ReferenceSet = NO_REFERENCES
     transmissions: tuple[Transmission, ...] = ()
     brake_transmissions: tuple[Transmission, ...] = ()
+    envelope_excluded: tuple[tuple[str, str], ...] = ()
 
     @property
     def transmission_ids(self) -> tuple[str, ...]:
@@ -225,6 +228,7 @@ def load_study(path: str | Path) -> Study:
         references=resolve_references(config, catalog, shown),
         transmissions=parts.transmissions,
         brake_transmissions=parts.brake_transmissions,
+        envelope_excluded=parts.envelope_excluded,
     )
 
 

@@ -138,6 +138,8 @@ class ResolvedParts:
     transmissions, brake_transmissions : tuple of Transmission
         The selected transmissions of motors and of brakes (``direct`` is
         always an option besides these).
+    envelope_excluded : tuple of (str, str)
+        The motors and brakes ``design_space.envelope`` left out: (id, why).
     """
 
     springs: tuple[Spring, ...]
@@ -145,6 +147,7 @@ class ResolvedParts:
     motors: tuple[Motor, ...]
     transmissions: tuple[Transmission, ...]
     brake_transmissions: tuple[Transmission, ...]
+    envelope_excluded: tuple[tuple[str, str], ...] = ()
 
     def motor_transmissions(self, motor: Motor) -> tuple[Transmission, ...]:
         """The selected transmissions that fit ``motor`` (``direct`` not listed)."""
@@ -173,6 +176,50 @@ class ResolvedParts:
         return springs, brakes, motors
 
 
+def _fits_envelope(
+    config: StudyConfig, parts: Sequence[Any], kind: str, shown: str
+) -> tuple[list[Any], list[tuple[str, str]]]:
+    """The parts that fit ``design_space.envelope`` and the (id, reason) of those left out."""
+    env = config.design_space.envelope
+    if env is None:
+        return list(parts), []
+    limits = [
+        (name, limit)
+        for name, limit in (("diameter_mm", env.max_diameter_mm), ("length_mm", env.max_length_mm))
+        if limit is not None
+    ]
+    unknown = [p.id for p in parts if any(getattr(p, name) is None for name, _ in limits)]
+    if unknown and env.unknown is None:
+        names = " or ".join(name for name, _ in limits)
+        shown_ids = ", ".join(excerpt(i) for i in unknown[:_MAX_LISTED])
+        more = f", ... and {len(unknown) - _MAX_LISTED} more" if len(unknown) > _MAX_LISTED else ""
+        raise StudyError(
+            f"the envelope limits {names}, but {len(unknown)} selected {kind} have no "
+            f"{names} in the catalogue: {shown_ids}{more}",
+            locate(shown, ("design_space", "envelope")),
+            "add the dimension to those entries, or set envelope.unknown: keep (count them "
+            "as fitting) or envelope.unknown: drop (leave them out)",
+        )
+    kept, out = [], []
+    for part in parts:
+        why = None
+        for name, limit in limits:
+            value = getattr(part, name)
+            if value is None:
+                if env.unknown == "drop":
+                    why = f"no {name} (envelope.unknown: drop)"
+                    break
+                continue
+            if value > limit:
+                why = f"{name} {value:g} > {limit:g}"
+                break
+        if why is None:
+            kept.append(part)
+        else:
+            out.append((part.id, why))
+    return kept, out
+
+
 def resolve_parts(config: StudyConfig, catalog: Catalog, shown: str) -> ResolvedParts:
     """The parts and transmissions a design space chooses from.
 
@@ -180,7 +227,8 @@ def resolve_parts(config: StudyConfig, catalog: Catalog, shown: str) -> Resolved
     ------
     StudyError
         For an unknown id, an id of another kind, an ad-hoc spring id that is a
-        catalogue id, or a design space without any design.
+        catalogue id, a part without a dimension the envelope limits (unless
+        ``envelope.unknown`` says what to do), or a design space without any design.
     """
     space = config.design_space
     ids = {
@@ -189,14 +237,22 @@ def resolve_parts(config: StudyConfig, catalog: Catalog, shown: str) -> Resolved
     }
     adhoc = _adhoc_springs(config, catalog, shown)
     springs = tuple([catalog.spring(i) for i in ids["springs"]] + adhoc)
-    brakes = tuple(catalog.brake(i) for i in ids["brakes"])
-    motors = tuple(catalog.motor(i) for i in ids["motors"])
+    brakes_in, left_b = _fits_envelope(
+        config, [catalog.brake(i) for i in ids["brakes"]], "brakes", shown
+    )
+    motors_in, left_m = _fits_envelope(
+        config, [catalog.motor(i) for i in ids["motors"]], "motors", shown
+    )
+    brakes, motors = tuple(brakes_in), tuple(motors_in)
     if not (springs or brakes or motors):
         reasons = "; ".join(_empty_reason(k, getattr(space, k), len(adhoc)) for k in KINDS)
+        if left_b or left_m:
+            reasons += f"; the envelope leaves out {len(left_b) + len(left_m)} parts"
         raise StudyError(
             f"the design space has no design ({reasons})",
             locate(shown, ("design_space",)),
-            "allow at least one spring, brake or motor, e.g. motors: all",
+            "allow at least one spring, brake or motor, e.g. motors: all"
+            + (", or widen design_space.envelope" if left_b or left_m else ""),
         )
     return ResolvedParts(
         springs=springs,
@@ -204,4 +260,5 @@ def resolve_parts(config: StudyConfig, catalog: Catalog, shown: str) -> Resolved
         motors=motors,
         transmissions=tuple(catalog.transmission(i) for i in ids["transmissions"]),
         brake_transmissions=tuple(catalog.transmission(i) for i in ids["brake_transmissions"]),
+        envelope_excluded=tuple(left_b + left_m),
     )

@@ -43,6 +43,7 @@ __all__ = [
     "StudyConfig",
     "ProblemEntry",
     "DesignSpaceConfig",
+    "EnvelopeConfig",
     "AllocationConfig",
     "Bound",
     "SearchConfig",
@@ -221,6 +222,57 @@ class ProblemEntry(StrictModel):
         )
 
 
+#: smallest and largest envelope limit, mm (the catalogue fields' range)
+ENVELOPE_RANGE_MM = (0.1, 1e4)
+
+
+class EnvelopeConfig(StrictModel):
+    """The ``design_space.envelope`` mapping: the space the actuator's parts must fit.
+
+    A motor or brake whose catalogue ``diameter_mm`` exceeds ``max_diameter_mm``,
+    or whose ``length_mm`` exceeds ``max_length_mm``, is left out of the design
+    space (each part on its own: the limits are per part, as a steering column
+    fixes the bore each part sits in).  A part without the dimension a limit
+    needs is kept or dropped as ``unknown`` says; with neither given and such a
+    part selected, the study is refused, so a missing datasheet number is never
+    a silent pass.
+
+    Parameters
+    ----------
+    max_diameter_mm, max_length_mm : float, optional
+        Limits, mm (0.1 to 1e4; numbers or quantity strings such as "4 in").
+    unknown : {"keep", "drop"}, optional
+        What to do with a part that lacks a limited dimension.
+    """
+
+    max_diameter_mm: float | None = None
+    max_length_mm: float | None = None
+    unknown: Literal["keep", "drop"] | None = None
+
+    @field_validator("max_diameter_mm", "max_length_mm", mode="before")
+    @classmethod
+    def _limit(cls, value: Any) -> Any:
+        if value is None:
+            return None
+        number = _number_or_quantity(value, "mm", ())
+        lo, hi = ENVELOPE_RANGE_MM
+        if not isinstance(number, float) or not np.isfinite(number) or not lo <= number <= hi:
+            raise invalid(
+                f"must be a length within {lo:g}..{hi:g} mm, got {excerpt(value)}",
+                fix="give a number in mm or a quantity string such as '4 in'",
+            )
+        return number
+
+    @model_validator(mode="after")
+    def _some_limit(self) -> EnvelopeConfig:
+        if self.max_diameter_mm is None and self.max_length_mm is None:
+            raise invalid(
+                "an envelope needs max_diameter_mm, max_length_mm or both",
+                fix="give a limit, e.g. max_diameter_mm: 100, or remove envelope",
+            )
+        return self
+
+
 class DesignSpaceConfig(StrictModel):
     """The ``design_space`` mapping: which parts of the catalogues may be chosen.
 
@@ -229,6 +281,9 @@ class DesignSpaceConfig(StrictModel):
     part) or a list of ids.  The absent part is always an option as well.
     ``spring_rates_nm_per_rad`` adds ad-hoc springs of the given rates (N·m/rad,
     or quantity strings), with ids ``rate-<k>``, mass 0 and cost 0.
+
+    ``envelope`` (:class:`EnvelopeConfig`, optional) keeps only the motors and
+    brakes whose catalogue dimensions fit.
 
     ``transmissions`` selects the transmissions a motor may drive the handwheel
     through, in the same way (default ``all``), and ``brake_transmissions`` those
@@ -244,6 +299,7 @@ class DesignSpaceConfig(StrictModel):
     transmissions: Selection = "all"
     brake_transmissions: Selection = "none"
     spring_rates_nm_per_rad: tuple[float, ...] = ()
+    envelope: EnvelopeConfig | None = None
 
     @field_validator(
         "springs", "brakes", "motors", "transmissions", "brake_transmissions", mode="before"
@@ -334,6 +390,11 @@ class AllocationConfig(StrictModel):
         allocate``).  Not allowed with ``heuristic``.
     method : {"auto", "fast", "casadi"}, optional
         Solver path of ``optimal`` (default ``auto``).  Not allowed with ``heuristic``.
+    minimise : {"energy_j", "supply_energy_j"}, optional
+        What ``optimal`` minimises (default ``energy_j``, the copper energy):
+        ``supply_energy_j`` is what the drives draw from the supply
+        (docs/drivetrain.md), solved as one convex program per design and
+        problem.  Not allowed with ``heuristic``.
     brake_lag : bool
         Whether a brake with a ``response_time_s`` lags its current
         (docs/brake-lag.md), with either strategy (default false).
@@ -347,6 +408,7 @@ class AllocationConfig(StrictModel):
     strategy: Literal["heuristic", "optimal"]
     pi_max_nm2: Annotated[NonNegativeFloat, Field(le=MAX_PI_NM2)] | None = None
     method: Literal["auto", "fast", "casadi"] | None = None
+    minimise: Literal["energy_j", "supply_energy_j"] | None = None
     brake_lag: StrictBool = False
     handwheel_inertia_kg_m2: Annotated[NonNegativeFloat, Field(le=MAX_HANDWHEEL_INERTIA_KG_M2)] = (
         0.0
@@ -360,7 +422,7 @@ class AllocationConfig(StrictModel):
         data = dict(data)
         strategy = data.get("strategy")
         if strategy == "heuristic":
-            for key in ("pi_max_nm2", "method"):
+            for key in ("pi_max_nm2", "method", "minimise"):
                 if key in data:
                     raise invalid(
                         f"{key} applies only to strategy: optimal",
@@ -372,6 +434,8 @@ class AllocationConfig(StrictModel):
                 data["pi_max_nm2"] = DEFAULT_PI_MAX_NM2
             if data.get("method") is None:
                 data["method"] = "auto"
+            if data.get("minimise") is None:
+                data["minimise"] = "energy_j"
         return data
 
 
@@ -447,9 +511,15 @@ class SearchConfig(StrictModel):
         Sampler seed (0 to 2**32 - 1; default 1; ``optuna`` only).
     sampler : {"nsga2", "tpe", "random"}, optional
         Optuna sampler (default ``nsga2``; ``optuna`` only).
+    ruled_out : {"evaluate", "skip"}
+        What the exhaustive search does with the designs the pre-flight bound
+        proves cannot meet the ``pi_nm2`` constraint: evaluate them anyway
+        (default; their rows carry every metric) or skip them (their rows say
+        ``ruled_out`` and carry no metric).  Either way none of them is feasible.
     """
 
     method: Literal["exhaustive", "optuna"] = "exhaustive"
+    ruled_out: Literal["evaluate", "skip"] = "evaluate"
     trials: Annotated[PositiveInt, Field(le=MAX_TRIALS)] | None = None
     seed: Annotated[NonNegativeInt, Field(le=MAX_SEED)] | None = None
     sampler: Literal["nsga2", "tpe", "random"] | None = None
@@ -470,6 +540,12 @@ class SearchConfig(StrictModel):
                         f"remove {key}, or use method: optuna",
                     )
         elif method == "optuna":
+            if data.get("ruled_out", "evaluate") != "evaluate":
+                raise invalid(
+                    "ruled_out: skip applies only to method: exhaustive",
+                    ("ruled_out",),
+                    "remove ruled_out (optuna's sampler learns to avoid infeasible designs)",
+                )
             if data.get("trials") is None:
                 raise invalid(
                     "missing required key 'trials' (method: optuna)",

@@ -1,0 +1,1341 @@
+"""The separable fast path for many motors at once: designs that share a spring and a brake.
+
+The designs of a search group differ only in their motor, so on one trace their
+allocation problems share the demand after the spring e, the brake signs s,
+the energy weights w, the brake's drag and its map's segments; only the
+motor's cost coefficient α and its torque bounds differ.  :func:`build_group`
+builds the shared part once; :func:`solve_group` solves such problems
+together: every pass of the per-sample closed forms of
+:mod:`sbwopt.allocation.separable` is one array over motors × samples ×
+candidate segments, with one multiplier μ per motor, and every motor's search
+on μ takes the steps of :func:`~sbwopt.allocation.separable.solve_separable`
+(Newton on log PI against log μ with the analytic slope, safeguarded by the
+bracket and the Illinois steps) to the same settling window, so each motor
+ends at the answer the per-design path gives, to its tolerance.  The
+least-error allocation, where the budget may be out of reach, is one array
+over motors too.
+
+Two things make a pass cheaper than the per-design one besides the one array.
+First, μ scales with α (the PI of an unbounded motor depends on μ/α only), so
+one pilot motor is solved first and every other motor starts from the pilot's
+μ scaled by its α: three or four passes instead of five to seven.  Second,
+with the motor unbounded only the brake segments that start at or below
+max(m_lo, s·e) can hold a sample's minimiser (G ≥ 0 and non-decreasing), so
+the samples where the brake stays at its drag need no segment at all and most
+others one; the samples are reordered once so that each kind is a slice.
+
+Covered: motors that drive the handwheel directly or behind a stage of
+η = 1 (no halves), without an RMS limit, or with one that the budget's
+solution keeps (as :func:`~sbwopt.allocation.separable.solve_separable_rms`
+takes it), or with one under which the budget is out of reach (the least
+error under the limit, :func:`~sbwopt.allocation.separable.least_error_rms`,
+bisected for all motors at once where τ_e = u).  Problems that do not share
+their arrays (a motor with rotor inertia changes e) are solved in classes of
+their own.  Left to :func:`~sbwopt.allocation.optimal.allocate_optimal` design
+by design: a lossy stage, an RMS limit that binds while the budget stays
+within reach (the RMS multiplier's search), an output RMS limit, a design
+without a motor.  A motor whose PI jumps across the budget (a duality gap to
+fill) is finished by ``solve_separable`` itself.
+
+The search needs the solutions' metrics, not their results:
+:func:`allocate_optimal_group_rows` (``allocate_optimal_group(...,
+as_rows=True)``) computes them, with the statuses and the rating checks, as
+arrays over motors × samples (:class:`GroupRows`), equal to what each
+design's :class:`~sbwopt.allocation.result.AllocationResult` says.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator, Sequence
+from dataclasses import dataclass, replace
+from typing import Literal, overload
+
+import numpy as np
+
+from ..components import Motor
+from ..design import Design
+from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
+from ..trace import Trace
+from .drivetrain import Drivetrain, design_backlash_deg, drivetrain
+from .problem import AllocationProblem
+from .ratings import exceeds, motor_limits, rating_violations
+from .result import AllocationResult
+from .separable import (
+    IllinoisBracket,
+    SeparableSolution,
+    least_error,
+    least_error_candidates,
+    least_error_rms,
+    regime_candidates,
+    solve_separable,
+)
+
+__all__ = [
+    "build_group",
+    "solve_group",
+    "allocate_optimal_group",
+    "allocate_optimal_group_rows",
+    "GroupRows",
+]
+
+#: the settling window, the aim and the step count of :func:`solve_separable`
+_PI_RTOL = 1e-10
+_SETTLE_RTOL = 1e-12
+_AIM_RTOL = 1e-14
+_MAX_ITER = 200
+#: the least-error allocation may be the answer where its PI is this close to the budget
+_LEAST_ERROR_RTOL = 1e-6
+#: motors per pass array (motors × samples × segments small enough for the caches)
+_CHUNK_MOTORS = 8
+
+_Sol = tuple[np.ndarray, np.ndarray]
+_Search = Generator[float, tuple[float, float, _Sol], dict]
+
+
+def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
+    """Entries of ``x`` (broadcast to f's shape) at the indices ``k`` of f's last axis."""
+    x = np.broadcast_to(x, f.shape)
+    return np.take_along_axis(x, k[..., None], axis=-1)[..., 0]
+
+
+def _shares_arrays(p: AllocationProblem, ref: AllocationProblem) -> bool:
+    """Whether ``p`` has the demand, signs, weights and brake of ``ref``."""
+    return (
+        p.n == ref.n
+        and p.pi_max_nm2 == ref.pi_max_nm2
+        and p.m_hi == ref.m_hi
+        and p.r_brake == ref.r_brake
+        and p.has_brake == ref.has_brake
+        and all(
+            getattr(p, k) is getattr(ref, k) or np.array_equal(getattr(p, k), getattr(ref, k))
+            for k in ("e", "s", "w", "m_lo", "seg_lo", "seg_hi", "seg_a", "seg_sigma")
+        )
+    )
+
+
+def _covered(p: AllocationProblem) -> bool:
+    """Whether the batched path covers ``p`` (given it shares the group's arrays)."""
+    return (
+        p.has_motor
+        and not p.halves
+        and p.side_alpha is None
+        and p.output_rms_limit_nm is None
+        and np.isscalar(p.alpha)
+    )
+
+
+class _Motors:
+    """Arrays of problems that share e, s, w and the brake: motors × samples × segments.
+
+    The search works on the samples in an order of their own (``perm``): first
+    those where the brake stays at its drag while the motor is unbounded
+    (s·e <= m_lo), then those with one candidate segment, then the others
+    (:meth:`_pack`), so that each kind is a slice of every array.
+    """
+
+    def __init__(self, problems: Sequence[AllocationProblem]):
+        p0 = self.p0 = problems[0]
+        self.n = p0.n
+        self.alpha = np.array([float(p.alpha) for p in problems])
+        self.t_lo = np.stack([p.t_lo for p in problems])
+        self.t_hi = np.stack([p.t_hi for p in problems])
+        self.rss = p0.r_brake * p0.seg_sigma * p0.seg_sigma  # a_b/w per segment
+        e, s, w = p0.e[:, None], p0.s[:, None], p0.w[:, None]
+        a, sig = p0.seg_a[None, :], p0.seg_sigma[None, :]
+        lo_i = np.maximum(p0.seg_lo[None, :], p0.m_lo[:, None])
+        hi_i = np.broadcast_to(np.minimum(p0.seg_hi[None, :], p0.m_hi), lo_i.shape)
+        valid = lo_i <= hi_i
+        wr = w * p0.r_brake
+        wrss, wrsa = wr * sig * sig, wr * sig * a
+        perm, n_off, n_one, keep = self._pack(e[:, 0], s[:, 0], lo_i, hi_i, valid)
+        self.perm, self.inv = perm, np.argsort(perm)
+        self.n_off, self.n_one = n_off, n_one
+        # every per-sample array in the search's order
+        shape = lo_i.shape
+        self.e, self.s, self.w, self.wr = e[perm], s[perm], w[perm], wr[perm]
+        self.se = self.s * self.e
+        self.m_lo = p0.m_lo[perm]
+        self.a, self.sig = np.broadcast_to(a, shape)[perm], np.broadcast_to(sig, shape)[perm]
+        self.lo_i, self.hi_i, self.valid = (
+            lo_i[perm],
+            np.ascontiguousarray(hi_i[perm]),
+            valid[perm],
+        )
+        self.wrss = np.broadcast_to(wrss, shape)[perm]
+        self.wrsa = np.broadcast_to(wrsa, shape)[perm]
+        self.e_p, self.s_p, self.w_p = p0.e[perm], p0.s[perm], p0.w[perm]
+        self.t_lo_p, self.t_hi_p = self.t_lo[:, perm], self.t_hi[:, perm]
+        # the motor's cost per sample, w·α (the RMS multiplier ν is 0 here)
+        self.wa = self.w_p[None, :] * self.alpha[:, None]
+        # the brake at its drag: r = e − s·m_lo
+        off = slice(0, n_off)
+        self.r_off = self.e[off, 0] - self.s[off, 0] * self.m_lo[off]
+        # one candidate segment: its column
+        one = slice(n_off, n_off + n_one)
+        col = np.argmax(keep[perm][one], axis=1)
+        rows = np.arange(n_one)
+        self.one = tuple(
+            x[one][rows, col]
+            for x in (self.lo_i, self.hi_i, self.a, self.sig, self.wrss, self.wrsa)
+        )
+        # more candidates: packed into the first columns, in their order
+        multi = slice(n_off + n_one, self.n)
+        kp = keep[perm]
+        k_m = kp[multi]
+        width = max(int(k_m.sum(axis=1).max()) if k_m.size else 1, 1)
+        order = np.argsort(~k_m, axis=1, kind="stable")[:, :width]
+        self.multi = tuple(
+            np.take_along_axis(x[multi], order, axis=1)
+            for x in (self.lo_i, self.hi_i, kp, self.a, self.sig, self.wrss, self.wrsa)
+        )
+
+    def _pack(self, e, s, lo_i, hi_i, valid) -> tuple[np.ndarray, int, int, np.ndarray]:
+        """The search's order of the samples and the segments that can hold their minimiser.
+
+        With the motor unbounded a sample's value is wr·G(m)² + β·(s·e − m)²,
+        β > 0.  Where G is non-negative and non-decreasing, every m above
+        M = max(m_lo, s·e) is worse than M itself, so only the segments that
+        start at or below M can hold the minimiser (the pass then takes the
+        first least value over them, as over all segments; a segment cut to the
+        point where the next one starts is left out, which can only change
+        which of two equal values is taken); where s·e <= m_lo the
+        minimiser is m_lo itself (the brake at its drag).  Elsewhere every
+        segment is a candidate.
+
+        Returns
+        -------
+        perm : ndarray
+            The samples at the drag, then those with one candidate, then the rest.
+        n_off, n_one : int
+            How many of the first two kinds.
+        keep : ndarray
+            Candidate segments per sample (samples × segments, the original order).
+        """
+        p0 = self.p0
+        cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
+        every = np.arange(self.n)
+        if not (np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)):
+            return every, 0, 0, valid  # a map that falls somewhere: every segment stays
+        m_top = np.maximum(p0.m_lo, s * e)
+        keep = valid & (p0.seg_lo[None, :] <= m_top[:, None])
+        # a segment cut to one point (the standstill segment [0, drag] while the wheel
+        # turns) that starts the next candidate too adds nothing but a tie
+        point = keep & (lo_i == hi_i)
+        point[:, :-1] &= keep[:, 1:] & (lo_i[:, 1:] == hi_i[:, :-1])
+        point[:, -1] = False
+        keep = keep & ~point
+        count = keep.sum(axis=1)
+        if not count.all():
+            return every, 0, 0, valid
+        off = s * e <= p0.m_lo
+        one = ~off & (count == 1)
+        perm = np.concatenate([every[off], every[one], every[~off & ~one]])
+        return perm, int(off.sum()), int(one.sum()), keep
+
+    # ------------------------------------------------------ in the samples' order
+    def pi(self, m: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """PI per motor of (motors × samples) allocations, (N·m)²."""
+        r = self.p0.e - self.p0.s * m - t
+        return np.mean(r * r, axis=-1)
+
+    def energy(self, idx: np.ndarray, m: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Energy per motor ``idx`` of (motors × samples) allocations, J."""
+        i_b = self.p0.brake_current(m)
+        per = self.p0.r_brake * i_b**2 + self.alpha[idx, None] * t**2
+        return per @ self.p0.w
+
+    def least_error_pi(self) -> np.ndarray:
+        """The least-error PI per motor in closed form, (N·m)²."""
+        p0 = self.p0
+        b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
+        b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
+        gap = p0.e - np.clip(p0.e, b_lo + self.t_lo, b_hi + self.t_hi)
+        return np.mean(gap * gap, axis=1)
+
+    def least_error(self, idx: np.ndarray) -> _Sol:
+        """:func:`~sbwopt.allocation.separable.least_error` for motors ``idx`` at once."""
+        p0 = self.p0
+        b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
+        b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
+        lo_tot, hi_tot = b_lo + self.t_lo[idx], b_hi + self.t_hi[idx]
+        f, m_c, t_c = least_error_candidates(
+            p0,
+            np.clip(p0.e, lo_tot, hi_tot)[..., None],
+            self.t_lo[idx, :, None],
+            self.t_hi[idx, :, None],
+            self.alpha[idx, None, None],
+        )
+        k = np.argmin(f, axis=-1)
+        return _take(f, k, m_c), _take(f, k, t_c)
+
+    # --------------------------------------------------------- in the search's order
+    def pi_p(self, m: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`pi` of allocations in the search's order of the samples."""
+        r = self.e_p - self.s_p * m - t
+        return np.mean(r * r, axis=-1)
+
+    def energy_p(self, idx: np.ndarray, m: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`energy` of allocations in the search's order of the samples."""
+        i_b = self.p0.brake_current(m)
+        per = self.p0.r_brake * i_b**2 + self.alpha[idx, None] * t**2
+        return per @ self.w_p
+
+    def solve(self, idx: np.ndarray, mu: np.ndarray) -> _Sol:
+        """Per-sample minimisers of the Lagrangian for motors ``idx`` at multipliers ``mu`` > 0.
+
+        :func:`~sbwopt.allocation.separable.solve_for_multiplier`, one array
+        over motors, in the search's order of the samples: every sample solved
+        with the motor unbounded (the brake at its drag, on its one candidate
+        segment, or the least of its candidates), then the (motor, sample)
+        pairs whose motor torque leaves its bounds again with the three motor
+        regimes.
+        """
+        q = (mu / self.n)[:, None]
+        wa = self.wa[idx]
+        kappa = q / (wa + q)
+        beta = wa * kappa
+        m = np.empty(wa.shape)
+        r = np.empty(wa.shape)
+        a0, a1 = self.n_off, self.n_off + self.n_one
+        m[:, :a0] = self.m_lo[:a0]
+        r[:, :a0] = self.r_off
+        if a1 > a0:
+            lo1, hi1, _, _, wrss1, wrsa1 = self.one
+            b = beta[:, a0:a1]
+            m_c = np.minimum(np.maximum((b * self.se[a0:a1, 0] - wrsa1) / (wrss1 + b), lo1), hi1)
+            m[:, a0:a1] = m_c
+            r[:, a0:a1] = self.e[a0:a1, 0] - self.s[a0:a1, 0] * m_c
+        if self.n > a1:
+            lo_i, hi_i, valid, a, sig, wrss, wrsa = self.multi
+            b = beta[:, a1:, None]
+            e, s = self.e[a1:], self.s[a1:]
+            m_c = np.minimum(np.maximum((b * self.se[a1:] - wrsa) / (wrss + b), lo_i), hi_i)
+            r_c = e - s * m_c
+            cur = a + sig * m_c
+            f = np.where(valid, self.wr[a1:] * cur * cur + b * r_c * r_c, np.inf)
+            k = np.argmin(f, axis=-1)
+            m[:, a1:] = _take(f, k, m_c)
+            r[:, a1:] = _take(f, k, r_c)
+        t = kappa * r
+        lo, hi = self.t_lo_p[idx], self.t_hi_p[idx]
+        pi_, ii = np.nonzero((t < lo) | (t > hi))
+        if pi_.size:
+            m[pi_, ii], t[pi_, ii] = self._three_regimes(
+                q[pi_], wa[pi_, ii, None], lo[pi_, ii, None], hi[pi_, ii, None], ii
+            )
+        return m, t
+
+    def _three_regimes(self, q, wa, lo, hi, rows) -> _Sol:
+        """Exact minimisers of (motor, sample) pairs with the motor bounds as three regimes.
+
+        ``q`` (μ/n), ``wa``, ``lo``, ``hi`` are columns (pairs × 1); ``rows`` the samples.
+        """
+        best_f = np.full(len(rows), np.inf)
+        best_m = np.zeros(len(rows))
+        best_t = np.zeros(len(rows))
+        for f, m_c, t_c in regime_candidates(
+            self.e[rows],
+            self.s[rows],
+            lo,
+            hi,
+            wa,
+            q,
+            self.a[rows],
+            self.sig[rows],
+            self.lo_i[rows],
+            self.hi_i[rows],
+            self.valid[rows],
+            self.wr[rows],
+            self.wrss[rows],
+            self.wrsa[rows],
+        ):
+            k = np.argmin(f, axis=-1)
+            fk, mk, tk = _take(f, k, f), _take(f, k, m_c), _take(f, k, t_c)
+            better = fk < best_f
+            best_f = np.where(better, fk, best_f)
+            best_m = np.where(better, mk, best_m)
+            best_t = np.where(better, tk, best_t)
+        return best_m, best_t
+
+    def log_slope(
+        self, idx: np.ndarray, mu: np.ndarray, m: np.ndarray, t: np.ndarray, pi: np.ndarray
+    ) -> np.ndarray:
+        """d log PI / d log μ per motor at its minimisers (``separable._pi_log_slope``).
+
+        The same terms, with the brake's segment found once: m is at a knot of
+        the map where it equals its segment's start or end.
+        """
+        p0 = self.p0
+        q = (mu / self.n)[:, None]
+        res = self.e_p - self.s_p * m - t
+        wa = self.wa[idx]
+        lo, hi = self.t_lo_p[idx], self.t_hi_p[idx]
+        motor_free = (t > lo) & (t < hi) & (t != 0.0)
+        if p0.has_brake:
+            k = np.minimum(np.searchsorted(p0.seg_hi, m, side="left"), len(p0.seg_hi) - 1)
+            brake_free = (m != p0.seg_hi[k]) & (m != p0.seg_lo[k]) & (m != self.m_lo)
+            ab = self.w_p * self.rss[k]
+        else:
+            brake_free = np.zeros(m.shape, bool)
+            ab = np.zeros(m.shape)
+        inv = 1.0 / (wa + q)
+        ratio = wa * inv
+        # brake free: 1/(a_b + β)·(a_m/(a_m + q))² with the motor free, 1/(a_b + q) at a bound
+        num = np.where(motor_free, ratio * ratio, 1.0)
+        den = ab + np.where(motor_free, ratio * q, q)
+        with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
+            d = np.where(motor_free, inv, 0.0) + np.where(brake_free, num / den, 0.0)
+            out = -2.0 * q[:, 0] * np.einsum("ij,ij->i", res * res, d) / (self.n * pi)
+        return np.where(pi > 0.0, out, np.nan)
+
+
+def _newton_target(x: float, f: float, slope: float) -> float:
+    """The Newton point x − f/f' (nan where the slope gives none)."""
+    if not (np.isfinite(slope) and slope != 0.0 and np.isfinite(f)):
+        return float("nan")
+    return x - f / slope
+
+
+def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> _Search:
+    """One motor's search on x = log μ, as :func:`solve_separable` makes it.
+
+    A generator: it yields the x to probe next and is sent back the PI there,
+    d log PI/d log μ and the per-sample minimisers; it returns the bracket's
+    state when the search ends (``hi_sol`` None: no μ met the budget).
+    """
+    target = float(np.log(budget) + np.log1p(-_AIM_RTOL))
+    lo_mu, lo_sol, lo_pi = 0.0, sol0, pi0
+    hi_mu, hi_sol, hi_pi = np.inf, None, -np.inf
+
+    def settled() -> bool:
+        return hi_sol is not None and hi_pi >= budget * (1 - _SETTLE_RTOL)
+
+    def step(ratio: float) -> float:
+        return float(np.log(np.clip(1.3 * np.sqrt(max(ratio, 1.0)), 1.5, 1e4)))
+
+    def probe(x: float, answer: tuple[float, float, _Sol]) -> tuple[float, bool, float]:
+        nonlocal lo_mu, lo_sol, lo_pi, hi_mu, hi_sol, hi_pi
+        val, slope, sol = answer
+        mu_x = float(np.exp(x))
+        above = val > budget
+        if above and mu_x > lo_mu:
+            lo_mu, lo_sol, lo_pi = mu_x, sol, val
+        elif not above and mu_x < hi_mu:
+            hi_mu, hi_sol, hi_pi = mu_x, sol, val
+        return float(np.log(max(val, 1e-300)) - target), above, slope
+
+    max_jump = float(np.log(1e4))
+    x = x0
+    fx, _, slope = probe(x, (yield x))
+    last = (x, fx, slope)
+    it = 1
+    while it < _MAX_ITER and not settled() and (lo_mu == 0.0 or hi_sol is None):
+        x_now, f_now, slope = last
+        up = hi_sol is None
+        dx = _newton_target(x_now, f_now, slope) - x_now
+        if up:
+            if not dx > 0.0:
+                dx = step((lo_pi - pi_min) / max(budget - pi_min, 1e-300))
+        elif not dx < 0.0:
+            dx = -step((budget - pi_min) / max(hi_pi - pi_min, 1e-300))
+        x = x_now + float(np.clip(dx, -max_jump, max_jump))
+        if x > 690.0 or x < -690.0:
+            break
+        fx, _, slope = probe(x, (yield x))
+        last = (x, fx, slope)
+        it += 1
+    if hi_sol is not None and lo_mu > 0.0 and not settled():
+        # the safeguarded Newton and Illinois steps of separable._illinois
+        xa, fa = float(np.log(lo_mu)), float(np.log(lo_pi) - target)
+        xb, fb = float(np.log(hi_mu)), float(np.log(max(hi_pi, 1e-300)) - target)
+        br = IllinoisBracket(xa, fa, xb, fb, count=it, bisect_every=4, last=last)
+        for _ in range(_MAX_ITER - it):
+            if not ((br.xb - br.xa) > 1e-13 * max(1.0, abs(br.xb))) or settled():
+                break
+            x = br.next_x()
+            fx, above, slope = probe(x, (yield x))
+            br.update(x, fx, above, slope)
+        it = br.count
+    return {
+        "lo_mu": lo_mu,
+        "lo_sol": lo_sol,
+        "lo_pi": lo_pi,
+        "hi_mu": hi_mu,
+        "hi_sol": hi_sol,
+        "hi_pi": hi_pi,
+        "iterations": it,
+    }
+
+
+def _solution(
+    p: AllocationProblem, m, t, mu, met, active, it, pi_nm2, energy_j, bound=-np.inf
+) -> SeparableSolution:
+    """A :class:`SeparableSolution` as :func:`solve_separable` records it."""
+    return SeparableSolution(
+        m=m,
+        tau_m=t,
+        multiplier=float(mu),
+        pi_nm2=float(pi_nm2),
+        energy_j=float(energy_j),
+        pi_budget_met=bool(met),
+        budget_active=bool(active),
+        iterations=int(it),
+        dual_bound_j=float(energy_j) if bound == -np.inf and not active else float(bound),
+    )
+
+
+def _model_x(g: _Motors, k: int, budget: float) -> float:
+    """log μ where an unbounded motor alone would meet the budget (a first guess).
+
+    With τ_m = κ·e, κ = q/(w·α + q), the PI is mean(e²)·(w·α/(w·α + q))².
+    """
+    p0 = g.p0
+    ratio = np.sqrt(max(float(np.mean(p0.e * p0.e)) / budget, 1.0)) - 1.0
+    q = float(np.mean(p0.w)) * g.alpha[k] * max(ratio, 1e-6)
+    return float(np.log(q * g.n))
+
+
+def _solve_shared(
+    problems: Sequence[AllocationProblem], x_hint: float | None
+) -> list[SeparableSolution]:
+    """:func:`solve_separable` for problems that share e, s, w and the brake (no RMS)."""
+    g = _Motors(problems)
+    budget = problems[0].pi_max_nm2
+    k_all = len(problems)
+    out: list[SeparableSolution | None] = [None] * k_all
+    pi_min = g.least_error_pi()
+    # where the least-error allocation may be the answer
+    near = np.flatnonzero(pi_min >= budget * (1 - _LEAST_ERROR_RTOL))
+    if near.size:
+        parts = [
+            g.least_error(near[c : c + _CHUNK_MOTORS]) for c in range(0, near.size, _CHUNK_MOTORS)
+        ]
+        m_le = np.concatenate([x[0] for x in parts])
+        t_le = np.concatenate([x[1] for x in parts])
+        pi_le = g.pi(m_le, t_le)
+        e_le = g.energy(near, m_le, t_le)
+        for j, k in enumerate(near.tolist()):
+            pi_min[k] = pi_le[j]
+            if pi_le[j] > budget or pi_le[j] >= budget * (1 - _PI_RTOL):
+                met = not pi_le[j] > budget
+                out[k] = _solution(
+                    problems[k], m_le[j], t_le[j], np.inf, met, True, 0, pi_le[j], e_le[j]
+                )
+    # μ = 0: no current at all
+    m0 = problems[0].m_lo
+    t0 = np.clip(0.0, g.t_lo, g.t_hi)
+    pi0 = g.pi(m0[None, :], t0)
+    zero = [k for k in range(k_all) if out[k] is None and pi0[k] <= budget]
+    if zero:
+        e0 = g.energy(np.asarray(zero), np.broadcast_to(m0, (len(zero), g.n)), t0[zero])
+        for j, k in enumerate(zero):
+            out[k] = _solution(problems[k], m0.copy(), t0[k], 0.0, True, False, 0, pi0[k], e0[j])
+    todo = [k for k in range(k_all) if out[k] is None]
+    ends: dict[int, dict] = {}
+
+    def run(ids: list[int], x0: np.ndarray) -> None:
+        """Every search of ``ids`` to its end, one pass over all of them per step."""
+        perm = g.perm
+        searches = {
+            k: _search(budget, float(pi_min[k]), float(pi0[k]), (m0[perm], t0[k, perm]), float(x))
+            for k, x in zip(ids, x0, strict=True)
+        }
+        pending = {k: next(gen) for k, gen in searches.items()}
+        while pending:
+            ids_now = list(pending)
+            x_now = np.fromiter(pending.values(), float, len(pending))
+            pending = {}
+            for c in range(0, len(ids_now), _CHUNK_MOTORS):  # arrays that stay in cache
+                idx = np.asarray(ids_now[c : c + _CHUNK_MOTORS])
+                mu = np.exp(x_now[c : c + _CHUNK_MOTORS])
+                m, t = g.solve(idx, mu)
+                pi = g.pi_p(m, t)
+                slope = g.log_slope(idx, mu, m, t, pi)
+                for j, k in enumerate(idx.tolist()):
+                    try:
+                        pending[k] = searches[k].send(
+                            (float(pi[j]), float(slope[j]), (m[j], t[j]))
+                        )
+                    except StopIteration as stop:
+                        ends[k] = stop.value
+
+    if todo:
+        # μ scales with the motor's cost coefficient α (the PI of an unbounded motor
+        # depends on μ/α only): one pilot motor's search, then every other motor from
+        # its μ scaled by α
+        alpha = g.alpha[todo]
+        pilot = todo[int(np.argmin(np.abs(np.log(alpha) - np.median(np.log(alpha)))))]
+        run([pilot], np.array([x_hint if x_hint is not None else _model_x(g, pilot, budget)]))
+        mu_p = ends[pilot]["hi_mu"] if ends[pilot]["hi_sol"] is not None else np.nan
+        rest = [k for k in todo if k != pilot]
+        if rest:
+            if np.isfinite(mu_p) and mu_p > 0.0:
+                x0 = np.log(mu_p) + np.log(g.alpha[rest] / g.alpha[pilot])
+            else:
+                x0 = np.array([_model_x(g, k, budget) for k in rest])
+            run(rest, x0)
+    done: list[int] = []
+    for k, st in ends.items():
+        p = problems[k]
+        if st["hi_sol"] is None:  # only the limit μ → ∞ meets the budget
+            m_inf, t_inf = least_error(p)
+            out[k] = _solution(
+                p, m_inf, t_inf, np.inf, True, True, st["iterations"], p.pi(m_inf, t_inf),
+                p.energy(m_inf, t_inf),
+            )  # fmt: skip
+        elif st["hi_pi"] < budget * (1 - 1e-6):  # a duality gap to fill: the per-design path
+            out[k] = solve_separable(p, mu_hint=st["hi_mu"])
+        else:
+            done.append(k)
+    if done:
+        # the energies and the dual bound D(μ) = E + μ·(PI − B) <= E* of both ends at once
+        idx = np.asarray(done)
+        hi_m = np.stack([ends[k]["hi_sol"][0] for k in done])
+        hi_t = np.stack([ends[k]["hi_sol"][1] for k in done])
+        lo_m = np.stack([ends[k]["lo_sol"][0] for k in done])
+        lo_t = np.stack([ends[k]["lo_sol"][1] for k in done])
+        hi_pi, lo_pi = g.pi_p(hi_m, hi_t), g.pi_p(lo_m, lo_t)
+        hi_e, lo_e = g.energy_p(idx, hi_m, hi_t), g.energy_p(idx, lo_m, lo_t)
+        hi_m, hi_t = hi_m[:, g.inv], hi_t[:, g.inv]  # back to the samples' order
+        for j, k in enumerate(done):
+            st = ends[k]
+            bound = hi_e[j] + st["hi_mu"] * (hi_pi[j] - budget)
+            if st["lo_mu"] > 0.0:
+                bound = max(bound, lo_e[j] + st["lo_mu"] * (lo_pi[j] - budget))
+            out[k] = _solution(
+                problems[k], hi_m[j], hi_t[j], st["hi_mu"], True, True, st["iterations"],
+                hi_pi[j], hi_e[j], bound,
+            )  # fmt: skip
+    assert all(s is not None for s in out), "every problem of the group has its solution"
+    return [s for s in out if s is not None]
+
+
+def _rms(p: AllocationProblem, tau_m: np.ndarray) -> float:
+    """RMS of the electromagnetic torque of handwheel-side motor torques, N·m."""
+    te = p.em_torque(tau_m)
+    return float(np.sqrt(np.mean(te * te)))
+
+
+def solve_group(
+    problems: Sequence[AllocationProblem],
+    mu_hint: float | None = None,
+) -> list[SeparableSolution | None]:
+    """The fast path's solution of several problems on one trace, solved together.
+
+    The problems the batched path covers (see the module docstring) are solved
+    in classes that share their demand, signs, weights and brake arrays (the
+    designs of one spring and brake: usually one class), one array per pass;
+    each solution is that of :func:`~sbwopt.allocation.separable.solve_separable`
+    (for a motor with an RMS limit, the answer ``allocate_optimal`` reaches:
+    the budget's solution where it keeps the limit, the least error under the
+    limit where the budget is out of reach) to the fast path's tolerance.
+
+    Parameters
+    ----------
+    problems : sequence of AllocationProblem
+        The problems, each for one design on the same trace and PI budget.
+    mu_hint : float, optional
+        A PI multiplier to start the first motor's search from (e.g. that of
+        another group); the others start from its μ scaled by their cost
+        coefficient α.  Only speed depends on it.
+
+    Returns
+    -------
+    list of SeparableSolution or None
+        In the order of ``problems``; None for a problem this path does not
+        cover (solve it with :func:`~sbwopt.allocation.optimal.allocate_optimal`):
+        a lossy stage, no motor, an output RMS limit, or an RMS limit that binds
+        while the budget stays within reach under it.
+    """
+    out: list[SeparableSolution | None] = [None] * len(problems)
+    cand = [k for k, p in enumerate(problems) if _covered(p)]
+    if not cand:
+        return out
+    x_hint = (
+        float(np.log(mu_hint))
+        if mu_hint is not None and np.isfinite(mu_hint) and mu_hint > 0
+        else None
+    )
+    while cand:  # classes of problems that share their arrays (usually one)
+        ref = problems[cand[0]]
+        same = [k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref)]
+        cand = [k for k in cand if k not in same]
+        short: list[int] = []  # where the limit may put the budget out of reach
+        for k, sol in zip(same, _solve_shared([problems[k] for k in same], x_hint), strict=True):
+            p = problems[k]
+            limit = p.rms_limit_nm
+            if limit is not None and sol.pi_budget_met:
+                # solve_separable_rms: the budget's solution is the answer where it keeps
+                # the limit; where the limit binds, the least error under the limit may
+                # miss the budget (that is the answer), else it is the per-design path's
+                if exceeds(_rms(p, sol.tau_m), limit):
+                    if _direct(p):
+                        short.append(k)
+                    continue
+            elif limit is not None:
+                # least_error_rms: the least-error allocation where it keeps the limit,
+                # the answer where even that misses the budget
+                if not _rms(p, sol.tau_m) <= limit:
+                    if _direct(p):
+                        short.append(k)
+                    continue
+                if not p.pi_max_nm2 < p.pi(sol.m, sol.tau_m) * (1 - _PI_RTOL):
+                    continue
+            out[k] = sol
+        if short:
+            sub = [problems[k] for k in short]
+            for k, p, (m, t) in zip(short, sub, _least_error_rms_shared(sub), strict=True):
+                pi = p.pi(m, t)
+                if p.pi_max_nm2 < pi * (1 - _PI_RTOL):  # out of reach under the limit too
+                    out[k] = _solution(p, m, t, np.inf, False, True, 0, pi, p.energy(m, t))
+    return out
+
+
+def _direct(p: AllocationProblem) -> bool:
+    """Whether the motor's handwheel torque is its electromagnetic torque (τ_e = u)."""
+    train = p.train
+    return train is None or (train.ratio == 1.0 and train.efficiency == 1.0)
+
+
+def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]:
+    """:func:`~sbwopt.allocation.separable.least_error_rms` for problems that share
+    e, s and the brake, each with an RMS limit and τ_e = u.
+
+    The same steps for every problem at once: the least-error allocation, the
+    full share of the brake's shortfall (u = 1), the least motor torque (u = 0),
+    else the bisection on u, each problem until its interval is adjacent floats.
+    """
+    p0 = problems[0]
+    limit = np.array([float(p.rms_limit_nm) for p in problems])  # type: ignore[arg-type]
+    t_lo = np.stack([p.t_lo for p in problems])
+    t_hi = np.stack([p.t_hi for p in problems])
+    b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
+    b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
+    gap = p0.e - np.clip(p0.e, b_lo, b_hi)
+
+    def share(u: np.ndarray) -> _Sol:
+        t = np.clip(u[:, None] * gap, t_lo, t_hi)
+        if p0.has_brake:
+            return np.clip(p0.s * (p0.e - t), p0.m_lo, p0.m_hi), t
+        return np.zeros(t.shape), t
+
+    def rms(t: np.ndarray) -> np.ndarray:
+        return np.sqrt(np.mean(t * t, axis=1))
+
+    g = _Motors(problems)
+    m, t = g.least_error(np.arange(len(problems)))
+    done = rms(t) <= limit
+    k = len(problems)
+    for u, keep in ((1.0, lambda r: r <= limit), (0.0, lambda r: r > limit)):
+        m_u, t_u = share(np.full(k, u))
+        take = ~done & keep(rms(t_u))
+        m = np.where(take[:, None], m_u, m)
+        t = np.where(take[:, None], t_u, t)
+        done |= take
+    lo, hi = np.zeros(k), np.ones(k)  # rms(u = lo) <= limit < rms(u = hi)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        active = ~done & (lo < mid) & (mid < hi)
+        if not active.any():
+            break
+        ok = rms(share(mid)[1]) <= limit
+        lo = np.where(active & ok, mid, lo)
+        hi = np.where(active & ~ok, mid, hi)
+    m_b, t_b = share(lo)
+    m = np.where(done[:, None], m, m_b)
+    t = np.where(done[:, None], t, t_b)
+    return [(m[j], t[j]) for j in range(k)]
+
+
+def build_group(
+    designs: Sequence[Design], trace: Trace, pi_max_nm2: float
+) -> list[AllocationProblem]:
+    """:meth:`AllocationProblem.build` for every design, the shared part built once.
+
+    A design whose motor drives the handwheel directly (η = 1, N = 1) without
+    rotor inertia or stage friction, with the spring, brake and brake stage of
+    an earlier such design, takes that design's demand, signs, weights and brake
+    arrays; only its motor's cost coefficient and torque bounds (peak, voltage,
+    the stage's output limit) are its own.  Every other design is built by
+    ``AllocationProblem.build``.  Each problem equals the one
+    ``AllocationProblem.build`` gives.
+
+    Parameters
+    ----------
+    designs : sequence of Design
+        The designs.
+    trace : Trace
+        The demand.
+    pi_max_nm2 : float
+        PI budget, (N·m)².
+    """
+    out: list[AllocationProblem] = []
+    bases: list[AllocationProblem] = []
+    omega = np.asarray(trace.steer_rate_rad_s, float)
+    for d in designs:
+        mo = d.motor
+        train = drivetrain(d, trace) if mo is not None else None
+        simple = (
+            mo is not None
+            and train is not None
+            and float(train.motor_stage.ratio) == 1.0
+            and float(train.motor_stage.efficiency) == 1.0
+            and not train.motor_passive_nm.any()
+        )
+        base = None
+        if simple:
+            base = next(
+                (
+                    b
+                    for b in bases
+                    if b.design.spring == d.spring
+                    and b.design.brake == d.brake
+                    and b.design.brake_stage == d.brake_stage
+                ),
+                None,
+            )
+        if base is None or mo is None or train is None:
+            p = AllocationProblem.build(d, trace, pi_max_nm2)
+            if simple:
+                bases.append(p)
+            out.append(p)
+            continue
+        # the interval on u = τ_e from the peak, voltage and output limits
+        lo = np.full(base.n, -mo.peak_torque_nm)
+        hi = np.full(base.n, mo.peak_torque_nm)
+        ke = mo.back_emf_constant
+        if mo.voltage_v is not None and ke is not None:
+            kr = mo.torque_constant_nm_per_a / mo.resistance_ohm
+            lo = np.maximum(lo, kr * (-mo.voltage_v + ke * omega))
+            hi = np.minimum(hi, kr * (mo.voltage_v + ke * omega))
+        top = train.motor_stage.max_output_torque_nm
+        if top is not None:
+            lo = np.maximum(lo, -top - train.motor_passive_nm)
+            hi = np.minimum(hi, top - train.motor_passive_nm)
+        empty = lo > hi
+        out.append(
+            replace(
+                base,
+                design=d,
+                t_lo=np.where(empty, 0.0, lo),
+                t_hi=np.where(empty, 0.0, hi),
+                alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
+                rms_limit_nm=mo.continuous_torque_nm,
+                motor_bounds_empty=empty,
+                train=train,
+                rho=1.0,
+                halves=(),
+                output_rms_limit_nm=train.motor_stage.continuous_output_torque_nm,
+                brake_scale=train.brake_scale,
+                side_alpha=None,
+            )
+        )
+    return out
+
+
+def _group_solutions(
+    designs: Sequence[Design],
+    trace: Trace,
+    pi_max_nm2: float,
+    method: str,
+    mu_hint: float | None,
+) -> tuple[list[AllocationProblem], list[SeparableSolution | None]]:
+    """The designs' problems and the batched solutions ``allocate_optimal`` would reach.
+
+    None where the batched path does not cover a design (see :func:`allocate_optimal_group`).
+    """
+    if method not in ("auto", "fast") or not designs:
+        return [], [None] * len(designs)
+    problems = build_group(designs, trace, pi_max_nm2)
+    out: list[SeparableSolution | None] = []
+    for p, sol in zip(problems, solve_group(problems, mu_hint), strict=True):
+        if sol is not None and (
+            sol.pi_budget_met
+            and p.rms_limit_nm is not None
+            and _rms(p, sol.tau_m) > p.rms_limit_nm
+        ):
+            # within the rating check's tolerance but above the limit: allocate_optimal
+            # first asks whether the least error under the limit reaches the budget (a
+            # solution within the limit shows that it does)
+            reach = least_error_rms(p)
+            if not pi_max_nm2 >= p.pi(*reach) * (1 - _PI_RTOL):
+                sol = None
+        out.append(sol)
+    return problems, out
+
+
+def _result(p: AllocationProblem, sol: SeparableSolution) -> AllocationResult:
+    """The :class:`AllocationResult` of a batched solution, as ``allocate_optimal`` gives it."""
+    info = {
+        "method": "fast",
+        "iterations": sol.iterations,
+        "pi_multiplier": float(sol.multiplier),
+        "budget_active": sol.budget_active,
+        "duality_gap_j": sol.duality_gap_j,
+    }
+    return p.to_result(
+        p.s * sol.m if p.has_brake else np.zeros(p.n),
+        p.brake_current(sol.m) if p.has_brake else np.zeros(p.n),
+        sol.tau_m,
+        status="optimal",
+        pi_budget_met=bool(sol.pi_budget_met),
+        info=info,
+    )
+
+
+@overload
+def allocate_optimal_group(
+    designs: Sequence[Design],
+    trace: Trace,
+    pi_max_nm2: float,
+    method: str = ...,
+    mu_hint: float | None = ...,
+    *,
+    as_rows: Literal[False] = ...,
+) -> list[AllocationResult | None]: ...
+
+
+@overload
+def allocate_optimal_group(
+    designs: Sequence[Design],
+    trace: Trace,
+    pi_max_nm2: float,
+    method: str = ...,
+    mu_hint: float | None = ...,
+    *,
+    as_rows: Literal[True],
+) -> GroupRows: ...
+
+
+def allocate_optimal_group(
+    designs: Sequence[Design],
+    trace: Trace,
+    pi_max_nm2: float,
+    method: str = "auto",
+    mu_hint: float | None = None,
+    *,
+    as_rows: bool = False,
+) -> list[AllocationResult | None] | GroupRows:
+    """:func:`~sbwopt.allocation.optimal.allocate_optimal` for designs of one spring and brake.
+
+    The designs' problems on ``trace`` are solved together by :func:`solve_group`.
+
+    Parameters
+    ----------
+    designs : sequence of Design
+        The designs (typically one spring, one brake, different motors).
+    trace : Trace
+        The demand.
+    pi_max_nm2 : float
+        PI budget, (N·m)².
+    method : {"auto", "fast", "casadi"}
+        As for ``allocate_optimal``; ``casadi`` leaves every design to it.
+    mu_hint : float, optional
+        A PI multiplier to start from (:func:`solve_group`).
+    as_rows : bool
+        Return the results' metrics, statuses and sentences as arrays
+        (:func:`allocate_optimal_group_rows`) instead of the results.
+
+    Returns
+    -------
+    list of AllocationResult or None, or GroupRows
+        In the order of ``designs``: the result ``allocate_optimal`` gives (to
+        the fast path's tolerance), or None for a design the batched path does
+        not cover, to be allocated with ``allocate_optimal``.
+
+    Raises
+    ------
+    UsageError
+        For a negative or non-finite budget.
+    """
+    if as_rows:
+        return allocate_optimal_group_rows(designs, trace, pi_max_nm2, method, mu_hint)
+    problems, sols = _group_solutions(designs, trace, pi_max_nm2, method, mu_hint)
+    if not problems:
+        return [None] * len(designs)
+    return [
+        _result(p, sol) if sol is not None else None for p, sol in zip(problems, sols, strict=True)
+    ]
+
+
+@dataclass(frozen=True, eq=False)
+class GroupRows:
+    """What :func:`allocate_optimal_group`'s results say, per design, as arrays (one trace).
+
+    Attributes
+    ----------
+    covered : ndarray of bool
+        Per design: whether the batched path allocated it (the other entries
+        are NaN, False, None or empty where it did not).
+    values : ndarray
+        Metrics per design, shape (designs, metrics), in the order of
+        :data:`~sbwopt.metrics.METRIC_NAMES` (units as there).
+    status : tuple of str or None
+        The result's ``status``.
+    pi_budget_met, feasible : ndarray of bool
+        The result's ``pi_budget_met`` and ``feasible``.
+    violations : tuple of tuple of str
+        The result's ``violations``.
+    multiplier : ndarray
+        The PI multiplier μ (``info["pi_multiplier"]``), J/(N·m)² (inf for
+        the least-error allocation).
+    """
+
+    covered: np.ndarray
+    values: np.ndarray
+    status: tuple[str | None, ...]
+    pi_budget_met: np.ndarray
+    feasible: np.ndarray
+    violations: tuple[tuple[str, ...], ...]
+    multiplier: np.ndarray
+
+    @classmethod
+    def of(cls, got: GroupRows | Sequence[AllocationResult | None]) -> GroupRows:
+        """``got`` itself, or the rows of results (None where a design is not covered).
+
+        So that anything that gives :func:`allocate_optimal_group`'s results
+        can stand for ``allocate_optimal_group(..., as_rows=True)``.
+        """
+        if isinstance(got, GroupRows):
+            return got
+        k = len(got)
+        values = np.full((k, len(METRIC_NAMES)), np.nan)
+        mu = np.full(k, np.nan)
+        for j, r in enumerate(got):
+            if r is not None:
+                values[j] = [r.metrics[name] for name in METRIC_NAMES]
+                x = r.info.get("pi_multiplier")
+                mu[j] = np.nan if x is None else float(x)
+        return cls(
+            covered=np.array([r is not None for r in got], bool),
+            values=values,
+            status=tuple(r.status if r is not None else None for r in got),
+            pi_budget_met=np.array([r is not None and bool(r.pi_budget_met) for r in got], bool),
+            feasible=np.array([r is not None and r.feasible for r in got], bool),
+            violations=tuple(r.violations if r is not None else () for r in got),
+            multiplier=mu,
+        )
+
+
+def allocate_optimal_group_rows(
+    designs: Sequence[Design],
+    trace: Trace,
+    pi_max_nm2: float,
+    method: str = "auto",
+    mu_hint: float | None = None,
+) -> GroupRows:
+    """:func:`allocate_optimal_group` without its results: their metrics as arrays.
+
+    The designs are solved as there; then the metrics, the rating checks and
+    the statuses of the designs it covers are computed at once, as arrays over
+    designs × samples from the solutions (brake magnitudes m, motor torques u)
+    and the problems' arrays, instead of one :class:`AllocationResult` per
+    design: τ_b = s·m + p_B, i_b = G(m), τ_e = u/N, i = τ_e/K_t, the motor
+    path's torque u + p_M, then every metric of
+    :func:`~sbwopt.metrics.compute_metrics` (the copper and supply energies of
+    both drives, the peaks, the RMS, the on-percentages).  The rating checks
+    of :func:`~sbwopt.allocation.ratings.rating_violations` are evaluated on
+    the same arrays; a design that breaks one (rare: the bounds of the
+    optimisation keep the ratings) gets its sentences from
+    ``rating_violations`` itself.  A design with a metric that is not a finite
+    number, or an unusual problem (no drivetrain, an empty trace), gets
+    ``AllocationProblem.to_result``'s values.  Every entry equals what the
+    :class:`AllocationResult` of :func:`allocate_optimal_group` gives (to
+    rounding in the sums).
+
+    Parameters
+    ----------
+    designs : sequence of Design
+        The designs (typically one spring, one brake, different motors).
+    trace : Trace
+        The demand.
+    pi_max_nm2 : float
+        PI budget, (N·m)².
+    method : {"auto", "fast", "casadi"}
+        As for :func:`allocate_optimal_group`.
+    mu_hint : float, optional
+        A PI multiplier to start from (:func:`solve_group`).
+
+    Returns
+    -------
+    GroupRows
+        One entry per design, in the order of ``designs``.
+
+    Raises
+    ------
+    UsageError
+        For a negative or non-finite budget.
+    """
+    k = len(designs)
+    problems, sols = _group_solutions(designs, trace, pi_max_nm2, method, mu_hint)
+    values = np.full((k, len(METRIC_NAMES)), np.nan)
+    status: list[str | None] = [None] * k
+    met = np.zeros(k, bool)
+    feasible = np.zeros(k, bool)
+    violations: list[tuple[str, ...]] = [()] * k
+    mu = np.full(k, np.nan)
+    solved = [(j, problems[j], sol) for j, sol in enumerate(sols) if sol is not None]
+    plain = [(j, p, sol) for j, p, sol in solved if _plain(p)]
+    if plain:
+        vals, bad = _metric_rows([p for _, p, _ in plain], [sol for _, _, sol in plain], trace)
+        finite = np.isfinite(vals).all(axis=1)
+        for q, (j, p, sol) in enumerate(plain):
+            if not finite[q]:
+                continue  # to_result below: its status and sentence
+            values[j] = vals[q]
+            status[j] = "optimal"
+            met[j] = bool(sol.pi_budget_met)
+            violations[j] = bad.get(q, ()) + _empty_bounds(p)
+            feasible[j] = not violations[j]
+            mu[j] = float(sol.multiplier)
+    for j, p, sol in solved:
+        if status[j] is None:  # an unusual problem or a metric that overflows
+            r = _result(p, sol)
+            values[j] = [r.metrics[name] for name in METRIC_NAMES]
+            status[j] = r.status
+            met[j] = bool(r.pi_budget_met)
+            feasible[j] = r.feasible
+            violations[j] = r.violations
+            mu[j] = r.info["pi_multiplier"]
+    covered = np.zeros(k, bool)
+    covered[[j for j, _, _ in solved]] = True
+    return GroupRows(
+        covered=covered,
+        values=values,
+        status=tuple(status),
+        pi_budget_met=met,
+        feasible=feasible,
+        violations=tuple(violations),
+        multiplier=mu,
+    )
+
+
+def _plain(p: AllocationProblem) -> bool:
+    """Whether :func:`_metric_rows` covers ``p``: a motor behind a lossless stage (τ_e = u/N)."""
+    return (
+        p.design.motor is not None
+        and p.train is not None
+        and p.train.efficiency == 1.0
+        and not p.halves
+        and p.n > 0
+    )
+
+
+def _train(p: AllocationProblem) -> Drivetrain:
+    """The problem's drivetrain terms (every problem :func:`_plain` covers has them)."""
+    assert p.train is not None, "a built problem has its drivetrain"
+    return p.train
+
+
+def _empty_bounds(p: AllocationProblem) -> tuple[str, ...]:
+    """``to_result``'s sentence for samples where the motor's bounds do not meet."""
+    if not p.motor_bounds_empty.any():
+        return ()
+    k = int(np.flatnonzero(p.motor_bounds_empty)[0])
+    tr = p.trace
+    assert p.design.motor is not None, "only a motor has torque bounds"
+    return (
+        f"motor {p.design.motor.id}: back-EMF at {tr.steer_rate_rad_s[k]:.2f} rad/s (t = "
+        f"{tr.time_s[k]:.2f} s) exceeds what its supply and peak torque allow",
+    )
+
+
+def _rows_of(problems: Sequence[AllocationProblem], get) -> np.ndarray:
+    """``get(p)`` stacked over the problems (designs × samples), one row where all are one."""
+    first = get(problems[0])
+    if all(get(p) is first for p in problems[1:]):
+        return np.asarray(first, float)[None, :]
+    return np.stack([np.asarray(get(p), float) for p in problems])
+
+
+def _trapezoid_rows(y: np.ndarray, dt_s: float) -> np.ndarray:
+    """:func:`~sbwopt.metrics.trapezoid` of each row of ``y``."""
+    if y.shape[-1] < 2:
+        return np.zeros(y.shape[:-1])
+    return np.asarray(dt_s * (y.sum(axis=-1) - 0.5 * (y[..., 0] + y[..., -1])))
+
+
+def _peak_rows(y: np.ndarray, k: int) -> np.ndarray:
+    """max |y| per row, broadcast to k rows."""
+    return np.broadcast_to(np.max(np.abs(y), axis=-1), (k,))
+
+
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")  # the caller checks finiteness
+def _metric_rows(
+    problems: Sequence[AllocationProblem], sols: Sequence[SeparableSolution], trace: Trace
+) -> tuple[np.ndarray, dict[int, tuple[str, ...]]]:
+    """Metrics (designs × METRIC_NAMES) and broken ratings of solutions, as ``to_result``.
+
+    Every array is designs × samples, each step the elementwise operation of
+    ``to_result``, :func:`~sbwopt.metrics.compute_metrics` and
+    :func:`~sbwopt.allocation.ratings.rating_violations`.  Returns the metrics
+    and, for the designs that break a rating, the sentences of
+    ``rating_violations`` (by position).
+    """
+    k = len(problems)
+    designs = [p.design for p in problems]
+    motors: list[Motor] = [d.motor for d in designs if d.motor is not None]
+    assert len(motors) == k, "every problem here has a motor"
+    dt = trace.dt_s
+    omega = np.asarray(trace.steer_rate_rad_s, float)
+    theta = np.asarray(trace.steer_angle_rad, float)
+    n = omega.shape[0]
+
+    # the parts' catalogue values (_part_values), one entry per design
+    parts = np.array([_part_values(d, mo) for d, mo in zip(designs, motors, strict=True)], float)
+    kt, r_m, ke_supply, eta_m, standby_m, ke = parts[:, :6].T
+    r_b, eta_b, standby_b, i_max, top, top_rms, cost, mass, backlash = parts[:, 6:].T
+    # the spring's torque k·θ (the same row for every design of one spring)
+    springs = [d.spring for d in designs]
+    if all(s is springs[0] for s in springs):
+        s0 = springs[0]
+        tau_s = (s0.torque_nm(theta) if s0 is not None else np.zeros(n))[None, :]
+    else:
+        tau_s = np.stack([s.torque_nm(theta) if s is not None else np.zeros(n) for s in springs])
+    # the brake: its torque s·m plus its path's passive terms, its current G(m)
+    trains = [_train(p) for p in problems]
+    m = np.stack([sol.m for sol in sols])
+    has_brake = np.array([p.has_brake for p in problems], bool)
+    tau_b = np.zeros((k, n))
+    i_b = np.zeros((k, n))
+    if has_brake.any():
+        sign = _rows_of(problems, lambda p: p.s)
+        tau_b = np.where(has_brake[:, None], sign * m, 0.0)
+        for j, p in enumerate(problems):
+            if p.has_brake and trains[j].brake_passive_nm.any():
+                tau_b[j] = tau_b[j] + trains[j].brake_passive_nm
+        todo = [j for j in range(k) if has_brake[j]]
+        while todo:  # designs that share the brake's map: one array each
+            ref = problems[todo[0]]
+            sel = [
+                j
+                for j in todo
+                if problems[j].seg_hi is ref.seg_hi
+                and problems[j].seg_a is ref.seg_a
+                and problems[j].seg_sigma is ref.seg_sigma
+            ]
+            i_b[sel] = ref.brake_current(m[sel])
+            todo = [j for j in todo if j not in sel]
+    # the motor: u = N·τ_e on a lossless stage, the path's torque u + p_M, i = τ_e/K_t
+    u = np.stack([sol.tau_m for sol in sols])
+    ratio = np.array([t.ratio for t in trains], float)
+    geared = bool((ratio != 1.0).any())
+    tau_e = u / ratio[:, None] if geared else u
+    i_m = tau_e / kt[:, None]
+    tau_m = u
+    if any(t.motor_passive_nm.any() for t in trains):
+        tau_m = u.copy()
+        for j, t in enumerate(trains):
+            if t.motor_passive_nm.any():
+                tau_m[j] = u[j] + t.motor_passive_nm
+    speed = ratio[:, None] * omega[None, :] if geared else omega[None, :]  # N·ω
+    # compute_metrics
+    sbw = tau_s + tau_b + tau_m
+    err = np.asarray(trace.torque_nm, float)[None, :] - sbw
+    p_b = r_b[:, None] * i_b**2
+    p_m = r_m[:, None] * i_m**2
+    e_b = _trapezoid_rows(p_b, dt)
+    e_m = _trapezoid_rows(p_m, dt)
+    supply = supply_energy_j(
+        i_m,
+        r_m,
+        dt,
+        back_emf_v_s_per_rad=ke_supply,
+        speed_rad_s=speed,
+        drive_efficiency=eta_m,
+        standby_power_w=standby_m,
+    ) + supply_energy_j(
+        i_b,
+        r_b,
+        dt,
+        drive_efficiency=eta_b,
+        standby_power_w=standby_b,
+    )
+    abs_m = np.abs(tau_m)
+    abs_e = abs_m if tau_e is tau_m else np.abs(tau_e)
+    abs_ib = np.abs(i_b)
+    abs_im = np.abs(i_m)
+    rms_m = np.sqrt(np.mean(tau_m**2, axis=-1))
+    cols = {
+        "pi_nm2": np.mean(err**2, axis=-1),
+        "energy_j": e_m + e_b,
+        "supply_energy_j": supply,
+        "motor_energy_j": e_m,
+        "brake_energy_j": e_b,
+        "peak_spring_torque_nm": _peak_rows(tau_s, k),
+        "peak_brake_torque_nm": _peak_rows(tau_b, k),
+        "peak_motor_torque_nm": np.max(abs_m, axis=-1),
+        "peak_sbw_torque_nm": _peak_rows(sbw, k),
+        "peak_brake_current_a": np.max(abs_ib, axis=-1),
+        "peak_motor_current_a": np.max(abs_im, axis=-1),
+        "peak_brake_power_w": np.max(p_b, axis=-1),
+        "peak_motor_power_w": np.max(p_m, axis=-1),
+        "rms_motor_torque_nm": rms_m,
+        "brake_on_pct": 100.0 * np.count_nonzero(abs_ib > ON_CURRENT_A, axis=-1) / n,
+        "motor_on_pct": 100.0 * np.count_nonzero(abs_im > ON_CURRENT_A, axis=-1) / n,
+        "cost_usd": cost,
+        "mass_kg": mass,
+        "backlash_deg": backlash,
+    }
+    values = np.stack([np.broadcast_to(cols[name], (k,)) for name in METRIC_NAMES], axis=1)
+    # rating_violations' checks on the same arrays: τ_e's peak and RMS, the terminal
+    # voltage |R·i − K_e·N·ω|, the stage's output limits on u + p_M, the brake's current
+    # (a check against no rating, inf, cannot fail: only the rated motors are checked)
+    peak_nm, cont_nm, volt_v = motor_limits(motors)
+    bad = exceeds(np.max(abs_e, axis=-1), peak_nm)
+    if tau_e is tau_m:
+        bad |= exceeds(rms_m, cont_nm)
+    else:
+        rated = np.flatnonzero(np.isfinite(cont_nm))
+        rms_e = np.sqrt(np.mean(tau_e[rated] * tau_e[rated], axis=-1))
+        bad[rated] |= exceeds(rms_e, cont_nm[rated])
+    rated = np.flatnonzero(np.isfinite(volt_v))
+    if rated.size:
+        volts = (
+            r_m[rated, None] * i_m[rated]
+            - ke[rated, None] * np.broadcast_to(speed, i_m.shape)[rated]
+        )
+        bad[rated] |= exceeds(np.max(np.abs(volts), axis=-1), volt_v[rated])
+    bad |= exceeds(cols["peak_motor_torque_nm"], top)
+    bad |= exceeds(rms_m, top_rms)  # the RMS of u + p_M
+    bad |= has_brake & exceeds(cols["peak_brake_current_a"], i_max)
+    sentences = {
+        int(j): rating_violations(
+            designs[j], trace, tau_m[j], i_m[j], i_b[j], em_torque_nm=tau_e[j]
+        )
+        for j in np.flatnonzero(bad)
+    }
+    return values, sentences
+
+
+def _part_values(d: Design, mo: Motor) -> tuple[float, ...]:
+    """The catalogue values :func:`_metric_rows` reads of a design with motor ``mo``.
+
+    K_t, R, K_e (the supply's), the drive's η and standby power, K_e (the
+    voltage check's, 0 without one); the brake's R, drive η, standby power and
+    current cap; the motor stage's output limits (inf where not given); the
+    design's cost, mass and backlash.
+    """
+    br, st = d.brake, d.motor_stage
+    return (
+        mo.torque_constant_nm_per_a,
+        mo.resistance_ohm,
+        mo.emf_constant_v_s_per_rad,
+        mo.drive_efficiency,
+        mo.standby_power_w,
+        mo.back_emf_constant or 0.0,
+        br.coil_resistance_ohm if br is not None else 0.0,
+        br.drive_efficiency if br is not None else 1.0,
+        br.standby_power_w if br is not None else 0.0,
+        br.max_current_a if br is not None else np.inf,
+        _or_inf(st.max_output_torque_nm),
+        _or_inf(st.continuous_output_torque_nm),
+        d.cost_usd,
+        d.mass_kg,
+        design_backlash_deg(d),
+    )
+
+
+def _or_inf(x: float | None) -> float:
+    """A rating, inf where the catalogue gives none."""
+    return np.inf if x is None else float(x)

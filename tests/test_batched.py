@@ -1,0 +1,309 @@
+"""The batched fast path: a group of motors on one spring and brake, against each design alone."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import make_trace
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sbwopt.allocation import allocate_optimal
+from sbwopt.allocation.batched import allocate_optimal_group, build_group, solve_group
+from sbwopt.allocation.problem import AllocationProblem
+from sbwopt.components import Motor, MRBrake, Spring, Transmission
+from sbwopt.design import Design
+
+
+def _same_as_alone(got, want, budget: float) -> None:
+    """A batched result equals allocate_optimal's to the fast path's tolerance."""
+    assert got.status == want.status
+    assert got.pi_budget_met == want.pi_budget_met
+    assert got.info["method"] == want.info["method"] == "fast"
+    assert got.info["budget_active"] == want.info["budget_active"]
+    e_got, e_want = got.metrics.energy_j, want.metrics.energy_j
+    assert e_got == pytest.approx(e_want, rel=1e-9, abs=1e-15)
+    pi_got, pi_want = got.metrics.pi_nm2, want.metrics.pi_nm2
+    if want.pi_budget_met:
+        assert pi_got <= budget * (1 + 1e-12)
+    if want.pi_budget_met and pi_want >= budget * (1 - 1e-11):
+        # where the search settles in the window B·(1 − 1e-12) <= PI <= B, both do
+        # (elsewhere PI(μ) jumps across the budget, or μ is 0 or infinite)
+        assert pi_got >= budget * (1 - 1e-11)
+    assert pi_got == pytest.approx(pi_want, rel=1e-9, abs=1e-15)
+    assert got.feasible == want.feasible
+    assert got.violations == want.violations
+
+
+def test_motor_only_group_known_answer(simple_parts):
+    """Motor only, one sample of demand 2 N·m: τ = 2 − √(3·0.12) = 1.4 whatever the motor,
+    and E = 0.1 s·α·τ² with α = R/K_t² (40 and 160 W/(N·m)²)."""
+    _, _, motor = simple_parts
+    other = motor.model_copy(update={"id": "m2", "resistance_ohm": 0.4})
+    tr = make_trace([0, 0, 0], [1, 1, 1], [0.0, 2.0, 0.0])
+    out = allocate_optimal_group([Design(motor=motor), Design(motor=other)], tr, 0.12)
+    for r, alpha in zip(out, (40.0, 160.0), strict=True):
+        assert r is not None and r.pi_budget_met and r.status == "optimal"
+        assert r.motor_torque_nm[1] == pytest.approx(1.4, rel=1e-9)
+        assert r.metrics.energy_j == pytest.approx(0.1 * alpha * 1.96, rel=1e-9)
+
+
+def test_budget_met_at_zero_and_out_of_reach(simple_parts):
+    """μ = 0 where the demand is already within the budget; the least-error allocation
+    (the motor at its 3 N·m peak, PI = 1²/3) where the demand of 4 N·m is out of reach."""
+    _, _, motor = simple_parts
+    weak = motor.model_copy(update={"id": "weak", "peak_torque_nm": 1.0})
+    tr = make_trace([0, 0, 0], [1, 1, 1], [0.0, 4.0, 0.0])
+    easy = allocate_optimal_group([Design(motor=motor)], tr, 16.0 / 3.0)[0]
+    assert easy is not None and easy.pi_budget_met and easy.info["pi_multiplier"] == 0.0
+    assert easy.metrics.energy_j == 0.0
+    short = allocate_optimal_group([Design(motor=motor), Design(motor=weak)], tr, 0.1)
+    assert short[0] is not None and short[1] is not None
+    assert not short[0].pi_budget_met and not short[1].pi_budget_met
+    assert short[0].metrics.pi_nm2 == pytest.approx(1.0 / 3.0, rel=1e-12)
+    assert short[1].metrics.pi_nm2 == pytest.approx(9.0 / 3.0, rel=1e-12)
+
+
+def test_group_build_equals_the_problem_build(simple_parts):
+    """Every field of a group-built problem equals AllocationProblem.build's."""
+    spring, brake, motor = simple_parts
+    rng = np.random.default_rng(3)
+    n = 60
+    omega = rng.normal(0.0, 3.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
+    volts = motor.model_copy(update={"id": "v", "voltage_v": 1.0, "continuous_torque_nm": 1.0})
+    capped = Transmission(id="cap", ratio=1.0, efficiency=1.0, max_output_torque_nm=0.5)
+    geared = Transmission(id="g", ratio=2.0, efficiency=0.9)
+    designs = [
+        Design(spring=spring, brake=brake, motor=motor),
+        Design(spring=spring, brake=brake, motor=volts),
+        Design(spring=spring, brake=brake, motor=volts, transmission=capped),
+        Design(spring=spring, brake=brake, motor=motor, transmission=geared),
+        Design(spring=spring, brake=brake),
+    ]
+    for got, d in zip(build_group(designs, tr, 1e-3), designs, strict=True):
+        want = AllocationProblem.build(d, tr, 1e-3)
+        for f in dataclasses.fields(want):
+            a, b = getattr(got, f.name), getattr(want, f.name)
+            if f.name == "train":
+                assert np.array_equal(a.motor_passive_nm, b.motor_passive_nm)
+                assert a.motor_stage == b.motor_stage and a.brake_scale == b.brake_scale
+            elif f.name == "halves":
+                assert len(a) == len(b)
+                for ha, hb in zip(a, b, strict=True):
+                    for g in dataclasses.fields(hb):
+                        assert np.array_equal(getattr(ha, g.name), getattr(hb, g.name))
+            elif isinstance(b, np.ndarray):
+                assert np.array_equal(a, b), f.name
+            else:
+                assert a == b, f.name
+
+
+@st.composite
+def groups(draw):
+    """A random trace, brake (with drag; a convex or non-convex map), spring and 2–6
+    motors, some limited in RMS or voltage, some behind a lossy stage or a lossless gear,
+    and a budget from reachable to out of reach."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    n = draw(st.integers(20, 300))
+    dt = 0.01
+    t = np.arange(n) * dt
+    f = draw(st.floats(0.3, 3.0))
+    omega = draw(st.floats(0.5, 6.0)) * np.sin(2 * np.pi * f * t + draw(st.floats(0, 3)))
+    omega[rng.random(n) < 0.1] = 0.0  # some samples at standstill
+    theta = np.cumsum(omega) * dt
+    tau = draw(st.floats(0.5, 5.0)) * np.sin(2 * np.pi * 0.7 * f * t) + rng.normal(0, 0.3, n)
+    tr = make_trace(theta, omega, tau, dt=dt)
+    drag = draw(st.floats(0.0, 0.3))
+    tb = draw(st.floats(0.5, 4.0))
+    cur = np.array([0.0, 0.3, 0.6, 1.0])
+    # saturating (a convex current map), or with a kink the wrong way (a non-convex one,
+    # where PI(μ) can jump across the budget)
+    shape = draw(st.sampled_from([[0.0, 0.45, 0.75, 1.0], [0.0, 0.2, 0.7, 1.0]]))
+    tq = drag + (tb - drag) * np.array(shape)
+    brake = MRBrake(
+        id="b",
+        coil_resistance_ohm=draw(st.floats(5.0, 25.0)),
+        max_current_a=1.0,
+        curve={"current_a": cur.tolist(), "torque_nm": tq.tolist()},
+        mass_kg=1.0,
+        cost_usd=10.0,
+    )
+    spring = (
+        Spring(id="k", rate_nm_per_rad=draw(st.floats(0.5, 10.0)), mass_kg=0.1, cost_usd=1.0)
+        if draw(st.booleans())
+        else None
+    )
+    motors, stages = [], []
+    for i in range(draw(st.integers(2, 6))):
+        peak = float(rng.uniform(0.2, 4.0))
+        cont = float(rng.uniform(0.05, 1.0) * peak) if rng.random() < 0.4 else None
+        volt = float(rng.uniform(2.0, 24.0)) if rng.random() < 0.5 else None
+        motors.append(
+            Motor(
+                id=f"m{i}",
+                peak_torque_nm=peak,
+                torque_constant_nm_per_a=float(rng.uniform(0.02, 0.2)),
+                resistance_ohm=float(rng.uniform(0.05, 1.5)),
+                continuous_torque_nm=cont,
+                voltage_v=volt,
+                mass_kg=1.0,
+                cost_usd=10.0,
+            )
+        )
+        kind = rng.random()
+        if kind < 0.2:  # lossy: the two sides of u = 0, left to allocate_optimal
+            stages.append(Transmission(id=f"g{i}", ratio=1.0, efficiency=0.85))
+        elif kind < 0.35:  # a lossless gear: covered
+            stages.append(Transmission(id=f"g{i}", ratio=3.0, efficiency=1.0))
+        else:
+            stages.append(None)
+    designs = [
+        Design(spring=spring, brake=brake, motor=m, transmission=g)
+        for m, g in zip(motors, stages, strict=True)
+    ]
+    p = AllocationProblem.build(designs[0], tr, 1.0)
+    scale = float(np.mean(p.e**2))
+    budget = scale * draw(st.sampled_from([1e-4, 1e-3, 1e-2, 0.1, 0.5, 2.0]))
+    hint = draw(st.sampled_from([None, 1e-3, 1.0, 1e3, 1e6]))
+    return designs, tr, budget, hint
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(case=groups())
+def test_group_equals_each_design_alone(case):
+    """Each batched result is allocate_optimal's; the cases the batched path covers are
+    covered (a motor without RMS limit and lossy stage always; a lossy stage never)."""
+    designs, tr, budget, hint = case
+    got = allocate_optimal_group(designs, tr, budget, mu_hint=hint)
+    assert len(got) == len(designs)
+    for d, r in zip(designs, got, strict=True):
+        lossy = d.transmission is not None and d.transmission.efficiency < 1.0
+        if lossy:
+            assert r is None
+            continue
+        if d.motor.continuous_torque_nm is None:
+            assert r is not None
+        if r is None:  # an RMS limit that binds, or a budget out of reach under it
+            assert d.motor.continuous_torque_nm is not None
+            continue
+        _same_as_alone(r, allocate_optimal(d, tr, budget), budget)
+
+
+def test_solve_group_leaves_what_it_does_not_cover(simple_parts):
+    """No motor, a lossy stage, and a motor with rotor inertia (its own demand) alone are
+    not solved together with the others (None, or a class of their own)."""
+    spring, brake, motor = simple_parts
+    rng = np.random.default_rng(5)
+    n = 40
+    omega = rng.normal(0.0, 2.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
+    heavy = motor.model_copy(update={"id": "j", "rotor_inertia_kg_m2": 1e-3})
+    lossy = Transmission(id="g", ratio=1.0, efficiency=0.8)
+    designs = [
+        Design(spring=spring, brake=brake),
+        Design(spring=spring, brake=brake, motor=motor, transmission=lossy),
+        Design(spring=spring, brake=brake, motor=motor),
+        Design(spring=spring, brake=brake, motor=heavy),
+    ]
+    budget = 1e-2
+    sols = solve_group([AllocationProblem.build(d, tr, budget) for d in designs])
+    assert sols[0] is None and sols[1] is None
+    results = allocate_optimal_group(designs, tr, budget)
+    assert results[0] is None and results[1] is None
+    for k in (2, 3):
+        assert results[k] is not None
+        _same_as_alone(results[k], allocate_optimal(designs[k], tr, budget), budget)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("budget", [1e-4, 1e-3, 1e-2])
+def test_thesis_parts_on_thesis_problems(root, budget):
+    """Every thesis motor with the thesis brakes and a spring, on two thesis problems."""
+    from sbwopt.catalog import load_catalogs
+    from sbwopt.trace import load_trace
+
+    cat = load_catalogs([root / "catalogs/thesis.yaml"])
+    spring = next(iter(cat.springs.values()))
+    covered = 0
+    for brake in cat.brakes.values():
+        designs = [Design(spring=spring, brake=brake, motor=m) for m in cat.motors.values()]
+        for name in ("iso3888-1_48kph_run1", "highway-lane-change_97kph_run2"):
+            tr = load_trace(root / f"problems/thesis/{name}.csv")
+            got = allocate_optimal_group(designs, tr, budget)
+            for d, r in zip(designs, got, strict=True):
+                if r is None:
+                    assert d.motor.continuous_torque_nm is not None
+                    continue
+                covered += 1
+                _same_as_alone(r, allocate_optimal(d, tr, budget), budget)
+    assert covered > 0
+
+
+def test_group_slope_matches_finite_differences(simple_parts):
+    """The batched d log PI/d log μ against a central difference of the batched PI(μ),
+    for two motors (one whose bounds bind on some samples) with the linear brake."""
+    from sbwopt.allocation.batched import _Motors
+
+    spring, brake, motor = simple_parts
+    weak = motor.model_copy(update={"id": "weak", "peak_torque_nm": 0.8})
+    rng = np.random.default_rng(11)
+    n = 50
+    omega = rng.normal(0.0, 2.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.5, n), dt=0.01)
+    problems = [
+        AllocationProblem.build(Design(spring=spring, brake=brake, motor=m), tr, 1e-3)
+        for m in (motor, weak)
+    ]
+    g = _Motors(problems)
+    idx = np.arange(2)
+    h = 1e-6
+    for mu in (0.3, 3.0, 40.0):
+        mus = np.full(2, mu)
+        m, t = g.solve(idx, mus)
+        got = g.log_slope(idx, mus, m, t, g.pi_p(m, t))
+        up = g.pi_p(*g.solve(idx, mus * np.exp(h)))
+        down = g.pi_p(*g.solve(idx, mus * np.exp(-h)))
+        want = (np.log(up) - np.log(down)) / (2 * h)
+        assert np.all(got < 0.0)
+        assert got == pytest.approx(want, rel=1e-5)
+
+
+def test_a_binding_rms_limit_is_left_to_allocate_optimal():
+    """An expensive brake (200 Ω) and a cheap motor: for B = 0.2 the energy-optimal split
+    asks more motor RMS than its 1 N·m, and the least error under the limit still meets
+    the budget, so the answer needs the RMS multiplier (None here); for B = 0.4 the
+    limit does not bind and the batched result is allocate_optimal's."""
+    brake = MRBrake(
+        id="b",
+        coil_resistance_ohm=200.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 1.0], "torque_nm": [0.0, 2.0]},
+        mass_kg=1.0,
+        cost_usd=50.0,
+    )
+    motor = Motor(
+        id="m",
+        peak_torque_nm=3.0,
+        torque_constant_nm_per_a=0.05,
+        resistance_ohm=0.1,
+        continuous_torque_nm=1.0,
+        mass_kg=1.0,
+        cost_usd=1.0,
+    )
+    rng = np.random.default_rng(5)
+    n = 40
+    omega = rng.normal(0.0, 2.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
+    d = Design(brake=brake, motor=motor)
+    alone = allocate_optimal(d, tr, 0.2)
+    assert alone.pi_budget_met
+    assert alone.metrics.rms_motor_torque_nm == pytest.approx(1.0, rel=1e-9)
+    assert allocate_optimal_group([d], tr, 0.2) == [None]
+    loose = allocate_optimal_group([d], tr, 0.4)[0]
+    assert loose is not None and loose.metrics.rms_motor_torque_nm < 0.99
+    _same_as_alone(loose, allocate_optimal(d, tr, 0.4), 0.4)
