@@ -10,7 +10,9 @@ ranges of the thesis's and the real-parts catalogue's parts (benchmark data, not
     python benchmarks/bench_search.py --scaling            # 10^3 .. 10^5 designs, heuristic
 
 Each time is the median of ``--repeat`` runs of the command in a fresh output
-folder, outputs and report included, 2 worker processes.  ``bench_growth.py``
+folder, outputs and report included, with the command's own choice of workers
+(``--workers N`` overrides it): two worker processes for the optimal allocation,
+in-process for the heuristic on these sizes.  ``bench_growth.py``
 takes the same catalogue on to 10^6 designs, with peak memory and a fitted
 power law.
 """
@@ -99,37 +101,39 @@ def setup(folder: Path, n_springs: int, n_brakes: int, n_motors: int, strategy: 
     return study
 
 
-def time_command(study: Path, repeat: int, workers: int) -> tuple[float, str]:
-    """Median wall time of ``sbwopt pareto`` in fresh output folders."""
+def time_command(study: Path, repeat: int, workers: int | None) -> tuple[float, str]:
+    """Median wall time of ``sbwopt pareto`` in fresh output folders, and its result line.
+
+    ``workers=None`` passes no ``--workers``: the command's default, which runs a
+    small heuristic study in-process.
+    """
     times, line = [], ""
+    flags = [] if workers is None else ["--workers", str(workers)]
     for k in range(repeat):
         out = study.parent / f"out-{study.stem}-{k}"
         t0 = time.perf_counter()
         proc = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "sbwopt",
-                "pareto",
-                str(study),
-                "--out",
-                str(out),
-                "--workers",
-                str(workers),
-            ],
+            [sys.executable, "-m", "sbwopt", "pareto", str(study), "--out", str(out), *flags],
             capture_output=True,
             text=True,
             check=True,
         )
         times.append(time.perf_counter() - t0)
-        line = proc.stdout.splitlines()[0]
+        lines = proc.stdout.splitlines()
+        line = next((x for x in lines if " evaluated, " in x), lines[0] if lines else "")
     return statistics.median(times), line
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes (default: the command's own choice, i.e. 2 for the optimal "
+        "allocation and in-process for a heuristic study this small)",
+    )
     ap.add_argument("--scaling", action="store_true", help="10^3..10^5 designs, heuristic")
     ap.add_argument("--strategies", nargs="+", default=["heuristic", "optimal"])
     args = ap.parse_args()
