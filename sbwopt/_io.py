@@ -5,12 +5,20 @@ from __future__ import annotations
 import errno
 import os
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
 from ._yaml import MAX_YAML_BYTES, parse_yaml
 from .errors import InputFileError
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "ensure_folder", "write_error", "load_yaml"]
+__all__ = [
+    "atomic_write_text",
+    "atomic_write_bytes",
+    "atomic_write_chunks",
+    "ensure_folder",
+    "write_error",
+    "load_yaml",
+]
 
 
 def _umask() -> int:
@@ -111,6 +119,32 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     InputFileError
         Naming the path, the system's reason and a fix.
     """
+    return atomic_write_chunks(path, (data,))
+
+
+def atomic_write_chunks(path: str | Path, chunks: Iterable[bytes]) -> Path:
+    """Write the concatenation of ``chunks`` to ``path`` atomically, one chunk at a time.
+
+    As :func:`atomic_write_bytes` (temporary file in the same folder, synced,
+    then renamed over ``path``), without the whole content in memory.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination; its folder is created if missing.
+    chunks : iterable of bytes
+        The content, in order.
+
+    Returns
+    -------
+    Path
+        The destination path.
+
+    Raises
+    ------
+    InputFileError
+        Naming the path, the system's reason and a fix.
+    """
     path = Path(path)
     ensure_folder(path.parent, path)
     if path.is_dir():
@@ -124,7 +158,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     try:
         os.chmod(tmp, 0o666 & ~_umask())
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            for chunk in chunks:
+                fh.write(chunk)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)

@@ -17,7 +17,6 @@ import json
 import math
 import os
 import re
-import tempfile
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol, cast
 import numpy as np
 import pandas as pd
 
-from .._io import atomic_write_text
+from .._io import atomic_write_chunks, atomic_write_text
 from .._validation import excerpt
 from ..errors import InputFileError, UsageError
 from ..metrics import METRIC_NAMES
@@ -459,26 +458,9 @@ def _csv(df: pd.DataFrame) -> str:
 
 
 def _write_csv(path: Path, df: pd.DataFrame) -> Path:
-    """Write ``df`` as CSV to ``path`` atomically, a chunk of rows at a time.
-
-    As :func:`~sbwopt._io.atomic_write_text` (a temporary file in the same
-    folder, synced, then renamed over ``path``), without the whole text in memory.
-    """
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:40]}.", suffix=".tmp")
-    try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        with os.fdopen(fd, "wb") as fh:
-            for chunk in _csv_chunks(df):
-                fh.write(chunk.encode("utf-8"))
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    """Write ``df`` as CSV to ``path`` atomically, a chunk of rows at a time
+    (:func:`~sbwopt._io.atomic_write_chunks`: never the whole text in memory)."""
+    return atomic_write_chunks(path, (chunk.encode("utf-8") for chunk in _csv_chunks(df)))
 
 
 def _write_chosen(out: Path, chosen: Sequence[AllocationResult]) -> dict[str, Path]:
