@@ -63,6 +63,22 @@ def make_trace(theta, omega, tau, dt=0.1):
     )
 
 
+def local_cluster(n_workers: int = 2, **options):
+    """A Dask LocalCluster on this machine: single-threaded worker processes, no dashboard
+    (``options`` override those settings)."""
+    import distributed
+
+    settings = dict(
+        n_workers=n_workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    )
+    settings.update(options)
+    return distributed.LocalCluster(**settings)
+
+
 class CliOutcome:
     """What one in-process ``sbwopt`` call did: exit status, stdout, stderr, peak memory."""
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import local_cluster
 
 distributed = pytest.importorskip("distributed")
 
@@ -85,13 +86,7 @@ def test_a_local_cluster_gives_the_in_process_files_and_tunes_its_workers(
     )
     assert inline.status == 0, inline.err
     with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster,
+        local_cluster() as cluster,
         distributed.Client(cluster) as client,
     ):
         assert client.run(_malloc_tuned) == dict.fromkeys(client.nthreads(), False)
@@ -162,14 +157,7 @@ def test_a_failing_group_in_a_joined_task_keeps_the_others(
     monkeypatch.setattr(executors, "evaluate_group", flaky)
     out = tmp_path / "o"
     argv = ["pareto", study, "--out", out, "--no-report", "--quiet", "--scheduler"]
-    with distributed.LocalCluster(
-        n_workers=1,
-        threads_per_worker=1,
-        processes=False,
-        protocol="tcp://",
-        host="127.0.0.1",
-        dashboard_address=None,
-    ) as cluster:
+    with local_cluster(1, processes=False, protocol="tcp://") as cluster:
         address = cluster.scheduler_address
         guarded_cli([*argv, address], limit_s=20).assert_one_line_error(
             "s3|b8", "RuntimeError: the solver crashed"

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import local_cluster
 
 from sbwopt.cli import main
 from sbwopt.search.journal import Journal
@@ -141,13 +142,7 @@ def test_local_processes_and_dask_equal_inline(hand_study, tmp_path):
     inline = run_study(study, out_dir=tmp_path / "a", workers=1, report=False)
     procs = run_study(study, out_dir=tmp_path / "b", workers=2, report=False)
     with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        ) as cluster,
+        local_cluster() as cluster,
         distributed.Client(cluster) as client,
     ):
         dask = run_study(study, out_dir=tmp_path / "c", scheduler=client, report=False)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import local_cluster
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -359,12 +360,9 @@ def test_a_scheduler_flag_that_is_not_an_address_is_one_line(tmp_path, guarded_c
 
 @pytest.mark.slow
 def test_a_dask_cluster_without_workers_is_one_line(tmp_path, guarded_cli, monkeypatch):
-    distributed = pytest.importorskip("distributed")
     study = _study(tmp_path / "s")
     monkeypatch.setattr(executors, "NO_WORKER_WAIT_S", 1.0, raising=False)
-    with distributed.LocalCluster(
-        n_workers=0, host="127.0.0.1", dashboard_address=None, processes=True
-    ) as cluster:
+    with local_cluster(0, threads_per_worker=None) as cluster:
         res = guarded_cli(
             _pareto(study, tmp_path / "o", "--scheduler", cluster.scheduler_address), limit_s=20
         )

@@ -63,6 +63,7 @@ from .result import AllocationResult
 from .separable import (
     IllinoisBracket,
     SeparableSolution,
+    bracketing_step,
     least_error,
     least_error_candidates,
     least_error_rms,
@@ -389,13 +390,6 @@ class _Motors:
         return np.where(pi > 0.0, out, np.nan)
 
 
-def _newton_target(x: float, f: float, slope: float) -> float:
-    """The Newton point x − f/f' (nan where the slope gives none)."""
-    if not (np.isfinite(slope) and slope != 0.0 and np.isfinite(f)):
-        return float("nan")
-    return x - f / slope
-
-
 def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> _Search:
     """One motor's search on x = log μ, as :func:`solve_separable` makes it.
 
@@ -410,9 +404,6 @@ def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> 
     def settled() -> bool:
         return hi_sol is not None and hi_pi >= budget * (1 - _SETTLE_RTOL)
 
-    def step(ratio: float) -> float:
-        return float(np.log(np.clip(1.3 * np.sqrt(max(ratio, 1.0)), 1.5, 1e4)))
-
     def probe(x: float, answer: tuple[float, float, _Sol]) -> tuple[float, bool, float]:
         nonlocal lo_mu, lo_sol, lo_pi, hi_mu, hi_sol, hi_pi
         val, slope, sol = answer
@@ -424,21 +415,12 @@ def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> 
             hi_mu, hi_sol, hi_pi = mu_x, sol, val
         return float(np.log(max(val, 1e-300)) - target), above, slope
 
-    max_jump = float(np.log(1e4))
     x = x0
     fx, _, slope = probe(x, (yield x))
     last = (x, fx, slope)
     it = 1
     while it < _MAX_ITER and not settled() and (lo_mu == 0.0 or hi_sol is None):
-        x_now, f_now, slope = last
-        up = hi_sol is None
-        dx = _newton_target(x_now, f_now, slope) - x_now
-        if up:
-            if not dx > 0.0:
-                dx = step((lo_pi - pi_min) / max(budget - pi_min, 1e-300))
-        elif not dx < 0.0:
-            dx = -step((budget - pi_min) / max(hi_pi - pi_min, 1e-300))
-        x = x_now + float(np.clip(dx, -max_jump, max_jump))
+        x = bracketing_step(last, hi_sol is None, lo_pi, hi_pi, budget, pi_min)
         if x > 690.0 or x < -690.0:
             break
         fx, _, slope = probe(x, (yield x))
@@ -866,13 +848,7 @@ def _group_solutions(
 
 def _result(p: AllocationProblem, sol: SeparableSolution) -> AllocationResult:
     """The :class:`AllocationResult` of a batched solution, as ``allocate_optimal`` gives it."""
-    info = {
-        "method": "fast",
-        "iterations": sol.iterations,
-        "pi_multiplier": float(sol.multiplier),
-        "budget_active": sol.budget_active,
-        "duality_gap_j": sol.duality_gap_j,
-    }
+    info = sol.info()
     return p.to_result(
         p.s * sol.m if p.has_brake else np.zeros(p.n),
         p.brake_current(sol.m) if p.has_brake else np.zeros(p.n),

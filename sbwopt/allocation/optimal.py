@@ -119,13 +119,7 @@ def allocate_optimal(
                 )
         if sol is not None:
             m, tau_m, met = sol.m, sol.tau_m, sol.pi_budget_met
-            info = {
-                "method": "fast",
-                "iterations": sol.iterations,
-                "pi_multiplier": float(sol.multiplier),
-                "budget_active": sol.budget_active,
-                "duality_gap_j": sol.duality_gap_j,
-            }
+            info = sol.info()
         else:
             # no fast-path answer: the problem is coupled or the method is casadi, and either
             # way the least-error allocation is known

@@ -54,6 +54,8 @@ __all__ = [
     "least_error_candidates",
     "safe_div",
     "IllinoisBracket",
+    "bracketing_step",
+    "newton_target",
 ]
 
 _PI_RTOL = 1e-10
@@ -77,6 +79,17 @@ class SeparableSolution:
     budget_active: bool
     iterations: int
     dual_bound_j: float  # Lagrangian lower bound on the optimal energy (-inf if none)
+
+    def info(self) -> dict[str, object]:
+        """What an :class:`~sbwopt.allocation.result.AllocationResult` of the fast path
+        records of it (its ``info``)."""
+        return {
+            "method": "fast",
+            "iterations": self.iterations,
+            "pi_multiplier": float(self.multiplier),
+            "budget_active": self.budget_active,
+            "duality_gap_j": self.duality_gap_j,
+        }
 
     @property
     def duality_gap_j(self) -> float:
@@ -541,11 +554,47 @@ def _fill_gap(p: AllocationProblem, cheap, accurate):
     return m, t
 
 
-def _newton_target(x: float, f: float, slope: float) -> float:
+def newton_target(x: float, f: float, slope: float) -> float:
     """The Newton point x − f/f' (nan where the slope gives none)."""
     if not (np.isfinite(slope) and slope != 0.0 and np.isfinite(f)):
         return float("nan")
     return x - f / slope
+
+
+#: the largest step of the bracketing search in log μ (a factor 1e4 in μ)
+_MAX_JUMP = float(np.log(1e4))
+
+
+def _ratio_step(ratio: float) -> float:
+    """A step in log μ for a PI ``ratio`` from the budget: far from the optimum PI falls
+    roughly as 1/μ², so step by √ratio, with margins."""
+    return float(np.log(np.clip(1.3 * np.sqrt(max(ratio, 1.0)), 1.5, 1e4)))
+
+
+def bracketing_step(
+    last: tuple[float, float, float],
+    up: bool,
+    lo_pi: float,
+    hi_pi: float,
+    budget: float,
+    pi_min: float,
+) -> float:
+    """The next log μ while the budget is not yet bracketed.
+
+    The Newton point of the last probe ``(x, f, f')`` (f = log PI − log target)
+    where it moves the right way (``up``: no feasible μ yet, so upwards; else
+    down to an infeasible one), else a step by the PI's ratio to the budget;
+    at most :data:`_MAX_JUMP`.  Shared by the per-design search and the
+    batched one (:mod:`sbwopt.allocation.batched`).
+    """
+    x_now, f_now, slope = last
+    dx = newton_target(x_now, f_now, slope) - x_now
+    if up:
+        if not dx > 0.0:
+            dx = _ratio_step((lo_pi - pi_min) / max(budget - pi_min, 1e-300))
+    elif not dx < 0.0:
+        dx = -_ratio_step((budget - pi_min) / max(hi_pi - pi_min, 1e-300))
+    return x_now + float(np.clip(dx, -_MAX_JUMP, _MAX_JUMP))
 
 
 def _illinois(
@@ -647,7 +696,7 @@ class IllinoisBracket:
         self.count += 1
         x = float("nan")
         if self.last is not None and (xb - xa) <= 0.5 * self.widths[0]:
-            x = _newton_target(*self.last)
+            x = newton_target(*self.last)
         if not xa < x < xb:
             x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
             every = self.bisect_every
@@ -799,11 +848,6 @@ def solve_separable(
     def settled() -> bool:
         return hi_sol is not None and hi_pi >= budget * (1 - _SETTLE_RTOL)
 
-    def step(ratio: float) -> float:
-        # far from the optimum PI falls roughly as 1/μ²: step by √ratio, with margins
-        return float(np.log(np.clip(1.3 * np.sqrt(max(ratio, 1.0)), 1.5, 1e4)))
-
-    max_jump = float(np.log(1e4))
     x = (
         float(np.log(mu_hint))
         if mu_hint is not None and np.isfinite(mu_hint) and mu_hint > 0
@@ -814,15 +858,8 @@ def solve_separable(
     # bracket: Newton steps (at most a factor 1e4 in μ), the PI-ratio step where the
     # slope gives no step in the right direction
     while it < _MAX_ITER and not settled() and (lo_mu == 0.0 or hi_sol is None):
-        x_now, f_now, slope = last
-        up = hi_sol is None  # no feasible μ yet: go up; else down to an infeasible one
-        dx = _newton_target(x_now, f_now, slope) - x_now
-        if up:
-            if not dx > 0.0:
-                dx = step((lo_pi - pi_min) / max(budget - pi_min, 1e-300))
-        elif not dx < 0.0:
-            dx = -step((budget - pi_min) / max(hi_pi - pi_min, 1e-300))
-        x = x_now + float(np.clip(dx, -max_jump, max_jump))
+        # no feasible μ yet: go up; else down to an infeasible one
+        x = bracketing_step(last, hi_sol is None, lo_pi, hi_pi, budget, pi_min)
         if x > 690.0 or x < -690.0:  # μ beyond 1e300 or below 1e-300
             break
         probe(x)
