@@ -47,6 +47,7 @@ from sbwopt.catalog import Catalog  # noqa: E402
 from sbwopt.catalog.loading import entries_from_data  # noqa: E402
 from sbwopt.design import Design  # noqa: E402
 from sbwopt.search import evaluate as ev  # noqa: E402
+from sbwopt.search.executors import tune_malloc  # noqa: E402
 
 
 def group(scenario: str):
@@ -131,8 +132,15 @@ def bench_group(scenario: str, repeat: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument(
+        "--untuned-malloc",
+        action="store_true",
+        help="leave glibc's malloc as it is (the search's workers and sbwopt pareto tune it)",
+    )
     ap.add_argument("--scenarios", nargs="+", default=["plain", "hard"])
     args = ap.parse_args()
+    if not args.untuned_malloc:
+        tune_malloc()  # as in every worker of the search and in sbwopt pareto
     for scenario in args.scenarios:
         bench_group(scenario, args.repeat)
 

@@ -264,13 +264,60 @@ def test_group_slope_matches_finite_differences(simple_parts):
     h = 1e-6
     for mu in (0.3, 3.0, 40.0):
         mus = np.full(2, mu)
-        m, t = g.solve(idx, mus)
-        got = g.log_slope(idx, mus, m, t, g.pi_p(m, t))
-        up = g.pi_p(*g.solve(idx, mus * np.exp(h)))
-        down = g.pi_p(*g.solve(idx, mus * np.exp(-h)))
+        got = g.step(idx, mus).slope
+        up = g.step(idx, mus * np.exp(h)).pi
+        down = g.step(idx, mus * np.exp(-h)).pi
         want = (np.log(up) - np.log(down)) / (2 * h)
         assert np.all(got < 0.0)
         assert got == pytest.approx(want, rel=1e-5)
+
+
+@pytest.mark.parametrize("brake_model", ["linear", "saturating"])
+def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
+    """One batched pass against separable.solve_for_multiplier design by design, at
+    multipliers where some motors saturate: the same minimisers, the PI and energy of
+    each (from the pass's brake currents) equal p.pi and p.energy."""
+    from sbwopt.allocation.batched import _Motors
+    from sbwopt.allocation.separable import solve_for_multiplier
+
+    spring, brake, motor = simple_parts
+    if brake_model == "saturating":
+        brake = MRBrake(
+            id="sat",
+            coil_resistance_ohm=10.0,
+            max_current_a=1.0,
+            curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": [0.1, 1.2, 1.8, 2.0]},
+            mass_kg=1.0,
+            cost_usd=50.0,
+        )
+    motors = [
+        motor.model_copy(update={"id": f"m{k}", "peak_torque_nm": pk, "resistance_ohm": r})
+        for k, (pk, r) in enumerate([(3.0, 0.1), (0.5, 0.2), (0.9, 0.05), (2.0, 0.4)])
+    ]
+    rng = np.random.default_rng(3)
+    n = 60
+    omega = rng.normal(0.0, 2.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
+    problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
+    g = _Motors(problems)
+    idx = np.arange(len(motors))
+    for mu in (0.05, 2.0, 300.0):
+        got = g.step(idx, np.full(len(motors), mu))
+        kinds = np.zeros(3, int)  # saturated pairs at the brake's drag, one segment, more
+        for j, p in enumerate(problems):
+            m, t = solve_for_multiplier(p, mu)
+            at = ((t <= p.t_lo) | (t >= p.t_hi))[g.perm]
+            a0, a1 = g.n_off, g.n_off + g.n_one
+            kinds += [at[:a0].sum(), at[a0:a1].sum(), at[a1:].sum()]
+            m_j, t_j = got.m[j, g.inv], got.t[j, g.inv]
+            assert m_j == pytest.approx(m, rel=1e-12, abs=1e-12)
+            assert t_j == pytest.approx(t, rel=1e-12, abs=1e-12)
+            assert got.pi[j] == pytest.approx(p.pi(m, t), rel=1e-12)
+            e_pass = g.energy_p(idx[j : j + 1], got.ib[j : j + 1], got.t[j : j + 1])[0]
+            assert e_pass == pytest.approx(p.energy(m, t), rel=1e-12)
+        if mu == 300.0:  # every kind of the three-regime pairs is exercised
+            want = [True, False, True] if brake_model == "saturating" else [True, True, False]
+            assert list(kinds > 0) == want
 
 
 def test_a_binding_rms_limit_is_left_to_allocate_optimal():

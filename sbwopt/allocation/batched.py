@@ -46,6 +46,7 @@ design's :class:`~sbwopt.allocation.result.AllocationResult` says.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal, overload
@@ -56,7 +57,7 @@ from ..components import Motor
 from ..design import Design
 from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
 from ..trace import Trace
-from .drivetrain import Drivetrain, design_backlash_deg, drivetrain
+from .drivetrain import Drivetrain, design_backlash_deg
 from .problem import AllocationProblem
 from .ratings import exceeds, motor_limits, rating_violations
 from .result import AllocationResult
@@ -90,13 +91,38 @@ _LEAST_ERROR_RTOL = 1e-6
 _CHUNK_MOTORS = 8
 
 _Sol = tuple[np.ndarray, np.ndarray]
-_Search = Generator[float, tuple[float, float, _Sol], dict]
+#: a search's solution at one μ: brake magnitudes, motor torques, brake currents
+_Probe = tuple[np.ndarray, np.ndarray, np.ndarray]
+_Search = Generator[float, tuple[float, float, _Probe], dict]
+
+
+@dataclass(frozen=True, eq=False)
+class _Pass:
+    """What one pass of :meth:`_Motors.step` finds per motor (samples in the search's order).
+
+    ``m``, ``t``, ``ib``: brake magnitudes (N·m), motor torques (N·m), brake
+    currents (A), motors × samples; ``pi``: PI per motor, (N·m)²; ``slope``:
+    d log PI/d log μ per motor (NaN where the PI is 0).
+    """
+
+    m: np.ndarray
+    t: np.ndarray
+    ib: np.ndarray
+    pi: np.ndarray
+    slope: np.ndarray
 
 
 def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
     """Entries of ``x`` (broadcast to f's shape) at the indices ``k`` of f's last axis."""
     x = np.broadcast_to(x, f.shape)
     return np.take_along_axis(x, k[..., None], axis=-1)[..., 0]
+
+
+def _rows(idx: np.ndarray) -> np.ndarray | slice:
+    """``idx`` as a slice where it is a run of consecutive indices (rows as views, no copy)."""
+    if idx.size and idx[-1] - idx[0] == idx.size - 1 and np.all(np.diff(idx) == 1):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
 
 
 def _shares_arrays(p: AllocationProblem, ref: AllocationProblem) -> bool:
@@ -141,6 +167,7 @@ class _Motors:
         self.t_lo = np.stack([p.t_lo for p in problems])
         self.t_hi = np.stack([p.t_hi for p in problems])
         self.rss = p0.r_brake * p0.seg_sigma * p0.seg_sigma  # a_b/w per segment
+        self.knots = np.unique(np.concatenate([p0.seg_lo, p0.seg_hi, [p0.m_hi]]))
         e, s, w = p0.e[:, None], p0.s[:, None], p0.w[:, None]
         a, sig = p0.seg_a[None, :], p0.seg_sigma[None, :]
         lo_i = np.maximum(p0.seg_lo[None, :], p0.m_lo[:, None])
@@ -165,12 +192,15 @@ class _Motors:
         self.wrss = np.broadcast_to(wrss, shape)[perm]
         self.wrsa = np.broadcast_to(wrsa, shape)[perm]
         self.e_p, self.s_p, self.w_p = p0.e[perm], p0.s[perm], p0.w[perm]
-        self.t_lo_p, self.t_hi_p = self.t_lo[:, perm], self.t_hi[:, perm]
+        self.t_lo_p = np.ascontiguousarray(self.t_lo[:, perm])
+        self.t_hi_p = np.ascontiguousarray(self.t_hi[:, perm])
         # the motor's cost per sample, w·α (the RMS multiplier ν is 0 here)
         self.wa = self.w_p[None, :] * self.alpha[:, None]
         # the brake at its drag: r = e − s·m_lo
         off = slice(0, n_off)
         self.r_off = self.e[off, 0] - self.s[off, 0] * self.m_lo[off]
+        self.i_off = p0.brake_current(self.m_lo[off])
+        self.i_lo = p0.brake_current(self.m_lo)  # the brake's current at μ = 0
         # one candidate segment: its column
         one = slice(n_off, n_off + n_one)
         col = np.argmax(keep[perm][one], axis=1)
@@ -275,81 +305,207 @@ class _Motors:
         r = self.e_p - self.s_p * m - t
         return np.mean(r * r, axis=-1)
 
-    def energy_p(self, idx: np.ndarray, m: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """:meth:`energy` of allocations in the search's order of the samples."""
-        i_b = self.p0.brake_current(m)
-        per = self.p0.r_brake * i_b**2 + self.alpha[idx, None] * t**2
+    def energy_p(self, idx: np.ndarray, ib: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`energy` of allocations in the search's order, from their brake currents."""
+        per = self.p0.r_brake * ib**2 + self.alpha[idx, None] * t**2
         return per @ self.w_p
 
-    def solve(self, idx: np.ndarray, mu: np.ndarray) -> _Sol:
-        """Per-sample minimisers of the Lagrangian for motors ``idx`` at multipliers ``mu`` > 0.
+    def step(self, idx: np.ndarray, mu: np.ndarray) -> _Pass:
+        """One pass of the search for motors ``idx`` at multipliers ``mu`` > 0.
 
-        :func:`~sbwopt.allocation.separable.solve_for_multiplier`, one array
-        over motors, in the search's order of the samples: every sample solved
-        with the motor unbounded (the brake at its drag, on its one candidate
-        segment, or the least of its candidates), then the (motor, sample)
-        pairs whose motor torque leaves its bounds again with the three motor
-        regimes.
+        The per-sample minimisers of the Lagrangian
+        (:func:`~sbwopt.allocation.separable.solve_for_multiplier`, one array
+        over motors, in the search's order of the samples), with the brake's
+        current, the PI and d log PI/d log μ
+        (:func:`~sbwopt.allocation.separable._pi_log_slope`) taken from the
+        same arrays: every sample is solved with the motor unbounded (the
+        brake at its drag, on its one candidate segment, or the least of its
+        candidates), whose segment then gives the current and the slope's
+        brake term; only the (motor, sample) pairs whose motor torque leaves
+        its bounds are solved again with the three motor regimes.
         """
         q = (mu / self.n)[:, None]
-        wa = self.wa[idx]
-        kappa = q / (wa + q)
+        rows = _rows(idx)
+        wa = self.wa[rows]
+        inv = 1.0 / (wa + q)
+        kappa = q * inv  # q/(w·α + q)
+        ratio = wa * inv  # 1 − κ
         beta = wa * kappa
-        m = np.empty(wa.shape)
-        r = np.empty(wa.shape)
+        shape = wa.shape
+        m, r, ib = np.empty(shape), np.empty(shape), np.empty(shape)
+        d = inv.copy()  # −(dρ/dq)/ρ: 1/(w·α + q) with the brake at a knot
         a0, a1 = self.n_off, self.n_off + self.n_one
         m[:, :a0] = self.m_lo[:a0]
         r[:, :a0] = self.r_off
+        ib[:, :a0] = self.i_off
         if a1 > a0:
-            lo1, hi1, _, _, wrss1, wrsa1 = self.one
+            lo1, hi1, a_1, sig1, wrss1, wrsa1 = self.one
             b = beta[:, a0:a1]
-            m_c = np.minimum(np.maximum((b * self.se[a0:a1, 0] - wrsa1) / (wrss1 + b), lo1), hi1)
-            m[:, a0:a1] = m_c
-            r[:, a0:a1] = self.e[a0:a1, 0] - self.s[a0:a1, 0] * m_c
+            den = wrss1 + b
+            m1 = m[:, a0:a1]
+            np.multiply(b, self.se[a0:a1, 0], out=m1)
+            m1 -= wrsa1
+            m1 /= den
+            free = (m1 > lo1) & (m1 < hi1)
+            np.maximum(m1, lo1, out=m1)
+            np.minimum(m1, hi1, out=m1)
+            np.subtract(self.e[a0:a1, 0], self.s[a0:a1, 0] * m1, out=r[:, a0:a1])
+            np.add(a_1, sig1 * m1, out=ib[:, a0:a1])
+            # the brake's term β'/(a_b + β), β' = (1 − κ)², where it is inside its segment
+            x = ratio[:, a0:a1] * ratio[:, a0:a1]
+            x /= den
+            x *= free
+            d[:, a0:a1] += x
         if self.n > a1:
             lo_i, hi_i, valid, a, sig, wrss, wrsa = self.multi
+            n_m, width = lo_i.shape
             b = beta[:, a1:, None]
-            e, s = self.e[a1:], self.s[a1:]
-            m_c = np.minimum(np.maximum((b * self.se[a1:] - wrsa) / (wrss + b), lo_i), hi_i)
-            r_c = e - s * m_c
+            den = wrss + b
+            m_c = b * self.se[a1:] - wrsa
+            m_c /= den
+            np.maximum(m_c, lo_i, out=m_c)
+            np.minimum(m_c, hi_i, out=m_c)
+            r_c = self.e[a1:] - self.s[a1:] * m_c
             cur = a + sig * m_c
-            f = np.where(valid, self.wr[a1:] * cur * cur + b * r_c * r_c, np.inf)
+            f = self.wr[a1:] * cur * cur
+            f += (b * r_c) * r_c
+            f[:, ~valid] = np.inf
+            # the first least value per (motor, sample): one flat gather per array
             k = np.argmin(f, axis=-1)
-            m[:, a1:] = _take(f, k, m_c)
-            r[:, a1:] = _take(f, k, r_c)
+            at = k + width * np.arange(k.size).reshape(k.shape)
+            mk = m_c.reshape(-1)[at]
+            m[:, a1:] = mk
+            np.subtract(self.e_p[a1:], self.s_p[a1:] * mk, out=r[:, a1:])
+            ib[:, a1:] = cur.reshape(-1)[at]
+            col = k + width * np.arange(n_m)  # the segment's entries of (samples × width)
+            free = (mk > lo_i.reshape(-1)[col]) & (mk < hi_i.reshape(-1)[col])
+            rm = ratio[:, a1:]
+            x = rm * rm
+            x /= den.reshape(-1)[at]
+            x *= free
+            d[:, a1:] += x
+        np.maximum(ib, 0.0, out=ib)
         t = kappa * r
-        lo, hi = self.t_lo_p[idx], self.t_hi_p[idx]
+        lo, hi = self.t_lo_p[rows], self.t_hi_p[rows]
         pi_, ii = np.nonzero((t < lo) | (t > hi))
         if pi_.size:
-            m[pi_, ii], t[pi_, ii] = self._three_regimes(
-                q[pi_], wa[pi_, ii, None], lo[pi_, ii, None], hi[pi_, ii, None], ii
-            )
-        return m, t
+            self._bounded_pairs(q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d)
+        res = r - t
+        res *= res
+        pi = res.sum(axis=1) / self.n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = -2.0 * q[:, 0] * np.einsum("ij,ij->i", res, d) / (self.n * pi)
+        return _Pass(m, t, ib, pi, np.where(pi > 0.0, slope, np.nan))
 
-    def _three_regimes(self, q, wa, lo, hi, rows) -> _Sol:
+    def _bounded_pairs(self, q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d) -> None:
+        """Solve again, in place, the (motor ``pi_``, sample ``ii``) pairs whose motor
+        torque left its bounds, with the motor's bounds as three regimes.
+
+        The same argument as :meth:`_pack`'s, with the motor's best torque for a
+        given brake magnitude clipped to its bounds: the value
+        wr·G(m)² + ψ(e − s·m), ψ(ρ) = min over t in [lo, hi] of w·α·t² + q·(ρ − t)²
+        (convex, least at ρ = clip(0, lo, hi)), cannot fall above
+        M = max(m_lo, s·(e − clip(0, lo, hi))).  Where 0 is within the motor's
+        bounds M is the unbounded motor's, so a sample at the brake's drag stays
+        there (the motor torque κ·r clipped) and a sample with one candidate
+        segment keeps it (the three regimes on that segment alone); the pairs of
+        the other samples, or with bounds that exclude 0, take every segment.
+        """
+        a0, a1 = self.n_off, self.n_off + self.n_one
+        lo_p, hi_p = lo[pi_, ii], hi[pi_, ii]
+        zero_in = (lo_p <= 0.0) & (hi_p >= 0.0) if self.n_one or self.n_off else None
+        rest = np.ones(pi_.size, bool)
+        if zero_in is not None:
+            off = zero_in & (ii < a0)
+            if off.any():
+                po, io = pi_[off], ii[off]
+                m[po, io] = self.m_lo[io]
+                t[po, io] = np.minimum(
+                    np.maximum(kappa[po, io] * self.r_off[io], lo_p[off]), hi_p[off]
+                )
+                r[po, io] = self.r_off[io]
+                ib[po, io] = self.i_off[io]
+                d[po, io] = 0.0  # the motor at a bound, the brake at its drag
+                rest &= ~off
+            one = zero_in & (ii >= a0) & (ii < a1)
+            if one.any():
+                po, io = pi_[one], ii[one]
+                j1 = io - a0
+                cols = [x[j1, None] for x in self.one]  # lo, hi, a, σ, wr·σ², wr·σ·a
+                lo1, hi1, a_1, sig1, wrss1, wrsa1 = cols
+                mb, tb = self._regimes(
+                    q[po], wa[po, io, None], lo_p[one, None], hi_p[one, None], io,
+                    (a_1, sig1, lo1, hi1, np.ones(lo1.shape, bool), wrss1, wrsa1),
+                )  # fmt: skip
+                self._put(po, io, mb, tb, q, wa, lo_p[one], hi_p[one], m, t, r, ib, d)
+                rest &= ~one
+        if rest.any():
+            po, io = pi_[rest], ii[rest]
+            mb, tb = self._three_regimes(
+                q[po], wa[po, io, None], lo_p[rest, None], hi_p[rest, None], io
+            )
+            self._put(po, io, mb, tb, q, wa, lo_p[rest], hi_p[rest], m, t, r, ib, d)
+
+    def _put(self, po, io, mb, tb, q, wa, lo_p, hi_p, m, t, r, ib, d) -> None:
+        """Write the solutions (mb, tb) of pairs (po, io) into a pass's arrays."""
+        m[po, io], t[po, io] = mb, tb
+        r[po, io] = self.e_p[io] - self.s_p[io] * mb
+        ib[po, io] = self.p0.brake_current(mb)
+        d[po, io] = self._pair_slope(q[po, 0], wa[po, io], lo_p, hi_p, mb, tb, io)
+
+    def _pair_slope(self, q, wa, lo, hi, m, t, rows) -> np.ndarray:
+        """−(dρ/dq)/ρ of (motor, sample) pairs solved with the three regimes.
+
+        As :func:`~sbwopt.allocation.separable._pi_log_slope` takes it: the
+        motor free where its torque is inside its bounds (and not 0), the brake
+        free where its magnitude is at no knot of the map and not at its drag.
+        """
+        p0 = self.p0
+        motor_free = (t > lo) & (t < hi) & (t != 0.0)
+        if p0.has_brake:
+            knots = self.knots
+            at = np.clip(np.searchsorted(knots, m), 0, knots.size - 1)
+            brake_free = (knots[at] != m) & (m != self.m_lo[rows])
+            k = np.clip(np.searchsorted(p0.seg_hi, m, side="left"), 0, len(p0.seg_hi) - 1)
+            ab = self.w_p[rows] * self.rss[k]
+        else:
+            brake_free = np.zeros(m.shape, bool)
+            ab = np.zeros(m.shape)
+        wq = wa + q
+        ratio = wa / wq
+        beta = ratio * q
+        with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
+            return np.where(
+                motor_free,
+                np.where(brake_free, 1.0 / wq + ratio * ratio / (ab + beta), 1.0 / wq),
+                np.where(brake_free, 1.0 / (ab + q), 0.0),
+            )
+
+    def _three_regimes(self, q, wa, lo, hi, rows) -> tuple[np.ndarray, np.ndarray]:
         """Exact minimisers of (motor, sample) pairs with the motor bounds as three regimes.
 
-        ``q`` (μ/n), ``wa``, ``lo``, ``hi`` are columns (pairs × 1); ``rows`` the samples.
+        ``q`` (μ/n), ``wa``, ``lo``, ``hi`` are columns (pairs × 1); ``rows`` the
+        samples.  Every segment of the map is a candidate.
         """
+        return self._regimes(
+            q, wa, lo, hi, rows,
+            (
+                self.a[rows], self.sig[rows], self.lo_i[rows], self.hi_i[rows],
+                self.valid[rows], self.wrss[rows], self.wrsa[rows],
+            ),
+        )  # fmt: skip
+
+    def _regimes(self, q, wa, lo, hi, rows, segs) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_three_regimes` on the candidate segments ``segs`` of each pair:
+        (a, σ, start, end, valid, wr·σ², wr·σ·a), pairs × segments."""
+        a, sig, lo_i, hi_i, valid, wrss, wrsa = segs
         best_f = np.full(len(rows), np.inf)
         best_m = np.zeros(len(rows))
         best_t = np.zeros(len(rows))
         for f, m_c, t_c in regime_candidates(
-            self.e[rows],
-            self.s[rows],
-            lo,
-            hi,
-            wa,
-            q,
-            self.a[rows],
-            self.sig[rows],
-            self.lo_i[rows],
-            self.hi_i[rows],
-            self.valid[rows],
-            self.wr[rows],
-            self.wrss[rows],
-            self.wrsa[rows],
-        ):
+            self.e[rows], self.s[rows], lo, hi, wa, q, a, sig, lo_i, hi_i, valid,
+            self.wr[rows], wrss, wrsa,
+        ):  # fmt: skip
             k = np.argmin(f, axis=-1)
             fk, mk, tk = _take(f, k, f), _take(f, k, m_c), _take(f, k, t_c)
             better = fk < best_f
@@ -358,39 +514,8 @@ class _Motors:
             best_t = np.where(better, tk, best_t)
         return best_m, best_t
 
-    def log_slope(
-        self, idx: np.ndarray, mu: np.ndarray, m: np.ndarray, t: np.ndarray, pi: np.ndarray
-    ) -> np.ndarray:
-        """d log PI / d log μ per motor at its minimisers (``separable._pi_log_slope``).
 
-        The same terms, with the brake's segment found once: m is at a knot of
-        the map where it equals its segment's start or end.
-        """
-        p0 = self.p0
-        q = (mu / self.n)[:, None]
-        res = self.e_p - self.s_p * m - t
-        wa = self.wa[idx]
-        lo, hi = self.t_lo_p[idx], self.t_hi_p[idx]
-        motor_free = (t > lo) & (t < hi) & (t != 0.0)
-        if p0.has_brake:
-            k = np.minimum(np.searchsorted(p0.seg_hi, m, side="left"), len(p0.seg_hi) - 1)
-            brake_free = (m != p0.seg_hi[k]) & (m != p0.seg_lo[k]) & (m != self.m_lo)
-            ab = self.w_p * self.rss[k]
-        else:
-            brake_free = np.zeros(m.shape, bool)
-            ab = np.zeros(m.shape)
-        inv = 1.0 / (wa + q)
-        ratio = wa * inv
-        # brake free: 1/(a_b + β)·(a_m/(a_m + q))² with the motor free, 1/(a_b + q) at a bound
-        num = np.where(motor_free, ratio * ratio, 1.0)
-        den = ab + np.where(motor_free, ratio * q, q)
-        with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
-            d = np.where(motor_free, inv, 0.0) + np.where(brake_free, num / den, 0.0)
-            out = -2.0 * q[:, 0] * np.einsum("ij,ij->i", res * res, d) / (self.n * pi)
-        return np.where(pi > 0.0, out, np.nan)
-
-
-def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> _Search:
+def _search(budget: float, pi_min: float, pi0: float, sol0: _Probe, x0: float) -> _Search:
     """One motor's search on x = log μ, as :func:`solve_separable` makes it.
 
     A generator: it yields the x to probe next and is sent back the PI there,
@@ -404,7 +529,7 @@ def _search(budget: float, pi_min: float, pi0: float, sol0: _Sol, x0: float) -> 
     def settled() -> bool:
         return hi_sol is not None and hi_pi >= budget * (1 - _SETTLE_RTOL)
 
-    def probe(x: float, answer: tuple[float, float, _Sol]) -> tuple[float, bool, float]:
+    def probe(x: float, answer: tuple[float, float, _Probe]) -> tuple[float, bool, float]:
         nonlocal lo_mu, lo_sol, lo_pi, hi_mu, hi_sol, hi_pi
         val, slope, sol = answer
         mu_x = float(np.exp(x))
@@ -519,7 +644,9 @@ def _solve_shared(
         """Every search of ``ids`` to its end, one pass over all of them per step."""
         perm = g.perm
         searches = {
-            k: _search(budget, float(pi_min[k]), float(pi0[k]), (m0[perm], t0[k, perm]), float(x))
+            k: _search(
+                budget, float(pi_min[k]), float(pi0[k]), (m0[perm], t0[k, perm], g.i_lo), float(x)
+            )
             for k, x in zip(ids, x0, strict=True)
         }
         pending = {k: next(gen) for k, gen in searches.items()}
@@ -530,13 +657,12 @@ def _solve_shared(
             for c in range(0, len(ids_now), _CHUNK_MOTORS):  # arrays that stay in cache
                 idx = np.asarray(ids_now[c : c + _CHUNK_MOTORS])
                 mu = np.exp(x_now[c : c + _CHUNK_MOTORS])
-                m, t = g.solve(idx, mu)
-                pi = g.pi_p(m, t)
-                slope = g.log_slope(idx, mu, m, t, pi)
+                got = g.step(idx, mu)
+                pi, slope = got.pi.tolist(), got.slope.tolist()
                 for j, k in enumerate(idx.tolist()):
                     try:
                         pending[k] = searches[k].send(
-                            (float(pi[j]), float(slope[j]), (m[j], t[j]))
+                            (pi[j], slope[j], (got.m[j], got.t[j], got.ib[j]))
                         )
                     except StopIteration as stop:
                         ends[k] = stop.value
@@ -574,19 +700,23 @@ def _solve_shared(
         idx = np.asarray(done)
         hi_m = np.stack([ends[k]["hi_sol"][0] for k in done])
         hi_t = np.stack([ends[k]["hi_sol"][1] for k in done])
-        lo_m = np.stack([ends[k]["lo_sol"][0] for k in done])
+        hi_ib = np.stack([ends[k]["hi_sol"][2] for k in done])
         lo_t = np.stack([ends[k]["lo_sol"][1] for k in done])
-        hi_pi, lo_pi = g.pi_p(hi_m, hi_t), g.pi_p(lo_m, lo_t)
-        hi_e, lo_e = g.energy_p(idx, hi_m, hi_t), g.energy_p(idx, lo_m, lo_t)
-        hi_m, hi_t = hi_m[:, g.inv], hi_t[:, g.inv]  # back to the samples' order
+        lo_ib = np.stack([ends[k]["lo_sol"][2] for k in done])
+        hi_e, lo_e = g.energy_p(idx, hi_ib, hi_t), g.energy_p(idx, lo_ib, lo_t)
+        # back to the samples' order
+        hi_m, hi_t, hi_ib = hi_m[:, g.inv], hi_t[:, g.inv], hi_ib[:, g.inv]
         for j, k in enumerate(done):
             st = ends[k]
-            bound = hi_e[j] + st["hi_mu"] * (hi_pi[j] - budget)
+            bound = hi_e[j] + st["hi_mu"] * (st["hi_pi"] - budget)
             if st["lo_mu"] > 0.0:
-                bound = max(bound, lo_e[j] + st["lo_mu"] * (lo_pi[j] - budget))
-            out[k] = _solution(
-                problems[k], hi_m[j], hi_t[j], st["hi_mu"], True, True, st["iterations"],
-                hi_pi[j], hi_e[j], bound,
+                bound = max(bound, lo_e[j] + st["lo_mu"] * (st["lo_pi"] - budget))
+            out[k] = replace(
+                _solution(
+                    problems[k], hi_m[j], hi_t[j], st["hi_mu"], True, True, st["iterations"],
+                    st["hi_pi"], hi_e[j], bound,
+                ),
+                brake_current_a=hi_ib[j],
             )  # fmt: skip
     assert all(s is not None for s in out), "every problem of the group has its solution"
     return [s for s in out if s is not None]
@@ -751,68 +881,96 @@ def build_group(
     pi_max_nm2 : float
         PI budget, (N·m)².
     """
-    out: list[AllocationProblem] = []
+    out: list[AllocationProblem | None] = [None] * len(designs)
     bases: list[AllocationProblem] = []
-    omega = np.asarray(trace.steer_rate_rad_s, float)
-    for d in designs:
-        mo = d.motor
-        train = drivetrain(d, trace) if mo is not None else None
-        simple = (
-            mo is not None
-            and train is not None
-            and float(train.motor_stage.ratio) == 1.0
-            and float(train.motor_stage.efficiency) == 1.0
-            and not train.motor_passive_nm.any()
-        )
+    derived: list[tuple[int, AllocationProblem]] = []  # (design, the base it shares)
+    for j, d in enumerate(designs):
         base = None
-        if simple:
-            base = next(
-                (
-                    b
-                    for b in bases
-                    if b.design.spring == d.spring
-                    and b.design.brake == d.brake
-                    and b.design.brake_stage == d.brake_stage
-                ),
-                None,
-            )
-        if base is None or mo is None or train is None:
-            p = AllocationProblem.build(d, trace, pi_max_nm2)
-            if simple:
-                bases.append(p)
-            out.append(p)
-            continue
-        # the interval on u = τ_e from the peak, voltage and output limits
-        lo = np.full(base.n, -mo.peak_torque_nm)
-        hi = np.full(base.n, mo.peak_torque_nm)
-        ke = mo.back_emf_constant
-        if mo.voltage_v is not None and ke is not None:
-            kr = mo.torque_constant_nm_per_a / mo.resistance_ohm
-            lo = np.maximum(lo, kr * (-mo.voltage_v + ke * omega))
-            hi = np.minimum(hi, kr * (mo.voltage_v + ke * omega))
-        top = train.motor_stage.max_output_torque_nm
-        if top is not None:
-            lo = np.maximum(lo, -top - train.motor_passive_nm)
-            hi = np.minimum(hi, top - train.motor_passive_nm)
-        empty = lo > hi
-        out.append(
-            replace(
+        if _simple_motor(d):
+            base = next((b for b in bases if _same_brake_path(b.design, d)), None)
+            if base is None:
+                base = AllocationProblem.build(d, trace, pi_max_nm2)
+                bases.append(base)
+                out[j] = base
+                continue
+            derived.append((j, base))
+        else:
+            out[j] = AllocationProblem.build(d, trace, pi_max_nm2)
+    if derived:
+        # the interval on u = τ_e from the peak, voltage and output limits, every motor at once
+        motors = [designs[j].motor for j, _ in derived]
+        peak = np.array([mo.peak_torque_nm for mo in motors])[:, None]  # type: ignore[union-attr]
+        n = derived[0][1].n
+        lo = np.broadcast_to(-peak, (len(motors), n)).copy()
+        hi = np.broadcast_to(peak, (len(motors), n)).copy()
+        omega = np.asarray(trace.steer_rate_rad_s, float)
+        for row, mo in enumerate(motors):
+            assert mo is not None, "a derived design has a motor"
+            ke = mo.back_emf_constant
+            if mo.voltage_v is not None and ke is not None:
+                kr = mo.torque_constant_nm_per_a / mo.resistance_ohm
+                np.maximum(lo[row], kr * (-mo.voltage_v + ke * omega), out=lo[row])
+                np.minimum(hi[row], kr * (mo.voltage_v + ke * omega), out=hi[row])
+        for row, (j, base) in enumerate(derived):
+            d, mo, train = designs[j], motors[row], base.train
+            assert mo is not None and train is not None, "a derived design has a drivetrain"
+            top = d.motor_stage.max_output_torque_nm
+            if top is not None:  # the motor path has no passive torque here
+                np.maximum(lo[row], -top, out=lo[row])
+                np.minimum(hi[row], top, out=hi[row])
+            empty = lo[row] > hi[row]
+            if empty.any():
+                lo[row, empty] = 0.0
+                hi[row, empty] = 0.0
+            if d.motor_stage is not train.motor_stage:
+                train = replace(train, motor_stage=d.motor_stage)
+            out[j] = _derive(
                 base,
                 design=d,
-                t_lo=np.where(empty, 0.0, lo),
-                t_hi=np.where(empty, 0.0, hi),
+                t_lo=lo[row],
+                t_hi=hi[row],
                 alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
                 rms_limit_nm=mo.continuous_torque_nm,
                 motor_bounds_empty=empty,
                 train=train,
-                rho=1.0,
-                halves=(),
-                output_rms_limit_nm=train.motor_stage.continuous_output_torque_nm,
-                brake_scale=train.brake_scale,
-                side_alpha=None,
+                output_rms_limit_nm=d.motor_stage.continuous_output_torque_nm,
             )
+    assert all(p is not None for p in out), "every design has its problem"
+    return [p for p in out if p is not None]
+
+
+def _simple_motor(d: Design) -> bool:
+    """Whether ``d``'s motor drives the handwheel as if directly: a stage of N = 1 and
+    η = 1, no friction and no inertia on the motor's path (p_M ≡ 0, u = τ_e)."""
+    mo, st = d.motor, d.motor_stage
+    return (
+        mo is not None
+        and float(st.ratio) == 1.0
+        and float(st.efficiency) == 1.0
+        and st.friction_nm == 0.0
+        and float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0)) == 0.0
+    )
+
+
+def _same_brake_path(a: Design, b: Design) -> bool:
+    """Whether two designs have the same spring, brake and brake stage."""
+    return all(
+        x is y or x == y
+        for x, y in (
+            (a.spring, b.spring),
+            (a.brake, b.brake),
+            (a.brake_stage, b.brake_stage),
         )
-    return out
+    )
+
+
+def _derive(base: AllocationProblem, **changes) -> AllocationProblem:
+    """``dataclasses.replace(base, **changes)`` without its ``__init__`` (a shallow copy
+    with the changed fields; every field of a derived problem is set here or shared)."""
+    p = copy.copy(base)
+    for name, value in changes.items():
+        object.__setattr__(p, name, value)
+    return p
 
 
 def _group_solutions(
@@ -1180,7 +1338,13 @@ def _metric_rows(
         for j, p in enumerate(problems):
             if p.has_brake and trains[j].brake_passive_nm.any():
                 tau_b[j] = tau_b[j] + trains[j].brake_passive_nm
-        todo = [j for j in range(k) if has_brake[j]]
+        # the solver's currents where it kept them, else G(m) of the brake's map
+        todo = []
+        for j in np.flatnonzero(has_brake).tolist():
+            if sols[j].brake_current_a is not None:
+                i_b[j] = sols[j].brake_current_a
+            else:
+                todo.append(j)
         while todo:  # designs that share the brake's map: one array each
             ref = problems[todo[0]]
             sel = [

@@ -97,7 +97,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from scipy.signal import lfilter
 
 from ..design import Design
 from ..errors import SolverError, UsageError
@@ -199,6 +198,8 @@ def lag_response(
     a = lag_coefficient(dt_s, time_constant_s)
     if a == 0.0 or c.size == 0:
         return c.copy()
+    from scipy.signal import lfilter  # on first use: scipy.signal takes about 1 s to import
+
     out, _ = lfilter([1.0 - a], [1.0, -a], c, zi=[a * float(m0)])
     return np.asarray(out, dtype=float)
 

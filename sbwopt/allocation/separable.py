@@ -79,6 +79,8 @@ class SeparableSolution:
     budget_active: bool
     iterations: int
     dual_bound_j: float  # Lagrangian lower bound on the optimal energy (-inf if none)
+    #: the brake's current G(m) per sample, A, where the solver has it (None: not kept)
+    brake_current_a: np.ndarray | None = None
 
     def info(self) -> dict[str, object]:
         """What an :class:`~sbwopt.allocation.result.AllocationResult` of the fast path

@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 from ..errors import ManoeuvreError, UsageError
 from ..trace import Trace
@@ -216,6 +215,8 @@ def _band_noise(
         return np.zeros(n)
     if n + 400 > len(white):
         raise ManoeuvreError(f"run of {n} samples is longer than the noise record", "noise")
+    from scipy.signal import butter, sosfiltfilt  # on first use: about 1 s to import
+
     sos = butter(2, band_hz, btype="bandpass", fs=rate_hz, output="sos")
     x = sosfiltfilt(sos, white[: n + 400])[200 : 200 + n]
     x = x * (rms / np.sqrt(np.mean(x**2)))

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.signal import lfilter, ss2tf
 
 from ..errors import UsageError, VehicleError
 from ..trace import Trace, derive_rate
@@ -496,6 +495,8 @@ def respond(vehicle: VehicleParams, time_s, steer_angle_rad, speed_m_s: float) -
     # x̃[k] = x[k] − Γ1·θ[k] turns the first-order hold into a proper system:
     # x̃[k+1] = Φ·x̃[k] + (Φ·Γ1 + Γ0)·θ[k],  x[k] = x̃[k] + Γ1·θ[k]
     b_tilde = hold.phi @ hold.gamma1 + hold.gamma0
+    from scipy.signal import lfilter, ss2tf  # on first use: scipy.signal takes about 1 s
+
     num, den = ss2tf(hold.phi, b_tilde[:, None], np.eye(2), hold.gamma1[:, None])
     du = theta - theta0
     states = np.vstack([lfilter(num[i], den, du) for i in range(2)]) + x0[:, None]
