@@ -7,6 +7,7 @@ A motor or a brake may drive the handwheel through a transmission
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING, cast
 
 from .errors import UsageError
@@ -21,6 +22,18 @@ __all__ = ["Design"]
 _DIRECT_ID = "direct"
 #: the ratio of a design without a motor (one object, so that rows holding it compare equal)
 _NO_RATIO = float("nan")
+
+
+_DIRECT: list[Transmission] = []  # the direct drive, once components is imported
+
+
+def _direct() -> Transmission:
+    """:data:`~sbwopt.components.DIRECT` (imported on first use: components imports pint)."""
+    if not _DIRECT:
+        from .components import DIRECT
+
+        _DIRECT.append(DIRECT)
+    return _DIRECT[0]
 
 
 @dataclass(frozen=True)
@@ -245,12 +258,12 @@ class Design:
                 out.append(part.id)
         return "+".join(out)
 
-    @property
+    @cached_property
     def cost_usd(self) -> float:
         """Sum of the part costs (transmissions included), USD."""
         return float(sum(p.cost_usd for p in (*self.parts, *self.transmissions)))
 
-    @property
+    @cached_property
     def mass_kg(self) -> float:
         """Sum of the part masses (transmissions included), kg."""
         return float(sum(p.mass_kg for p in (*self.parts, *self.transmissions)))
@@ -272,16 +285,12 @@ class Design:
     @property
     def motor_stage(self) -> Transmission:
         """The motor's transmission, :data:`~sbwopt.components.DIRECT` for a direct drive."""
-        from .components import DIRECT
-
-        return self.transmission if self.transmission is not None else DIRECT
+        return self.transmission if self.transmission is not None else _direct()
 
     @property
     def brake_stage(self) -> Transmission:
         """The brake's transmission, :data:`~sbwopt.components.DIRECT` for a direct drive."""
-        from .components import DIRECT
-
-        return self.brake_transmission if self.brake_transmission is not None else DIRECT
+        return self.brake_transmission if self.brake_transmission is not None else _direct()
 
     @property
     def spring_rate_nm_per_rad(self) -> float:

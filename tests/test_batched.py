@@ -272,14 +272,9 @@ def test_group_slope_matches_finite_differences(simple_parts):
         assert got == pytest.approx(want, rel=1e-5)
 
 
-@pytest.mark.parametrize("brake_model", ["linear", "saturating"])
-def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
-    """One batched pass against separable.solve_for_multiplier design by design, at
-    multipliers where some motors saturate: the same minimisers, the PI and energy of
-    each (from the pass's brake currents) equal p.pi and p.energy."""
-    from sbwopt.allocation.batched import _Motors
-    from sbwopt.allocation.separable import solve_for_multiplier
-
+def _four_motor_group(simple_parts, brake_model):
+    """The spring, a linear or saturating brake (with drag), four motors of which two
+    saturate at large multipliers, and a 60-sample random trace."""
     spring, brake, motor = simple_parts
     if brake_model == "saturating":
         brake = MRBrake(
@@ -298,6 +293,18 @@ def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
     n = 60
     omega = rng.normal(0.0, 2.0, n)
     tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
+    return spring, brake, motors, tr
+
+
+@pytest.mark.parametrize("brake_model", ["linear", "saturating"])
+def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
+    """One batched pass against separable.solve_for_multiplier design by design, at
+    multipliers where some motors saturate: the same minimisers, the PI and energy of
+    each (from the pass's brake currents) equal p.pi and p.energy."""
+    from sbwopt.allocation.batched import _Motors
+    from sbwopt.allocation.separable import solve_for_multiplier
+
+    spring, brake, motors, tr = _four_motor_group(simple_parts, brake_model)
     problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
     g = _Motors(problems)
     idx = np.arange(len(motors))
@@ -354,3 +361,92 @@ def test_a_binding_rms_limit_is_left_to_allocate_optimal():
     loose = allocate_optimal_group([d], tr, 0.4)[0]
     assert loose is not None and loose.metrics.rms_motor_torque_nm < 0.99
     _same_as_alone(loose, allocate_optimal(d, tr, 0.4), 0.4)
+
+
+@pytest.mark.parametrize("curve", ["saturating", "s-shaped"])
+def test_group_least_error_equals_each_design_alone(simple_parts, curve):
+    """The least-error split on the candidate segments only (a saturating map: the
+    energy rises past max(L, m_lo, s·T)) against separable.least_error on every
+    segment: per sample the same total torque and the same least energy."""
+    from sbwopt.allocation.batched import _least_error_rows
+    from sbwopt.allocation.separable import least_error
+
+    spring, _, motor = simple_parts
+    torque = [0.1, 1.2, 1.8, 2.0] if curve == "saturating" else [0.1, 0.4, 1.6, 2.0]
+    brake = MRBrake(
+        id="b",
+        coil_resistance_ohm=10.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": torque},
+        mass_kg=1.0,
+        cost_usd=50.0,
+    )
+    motors = [
+        motor.model_copy(update={"id": f"m{k}", "peak_torque_nm": pk, "resistance_ohm": r})
+        for k, (pk, r) in enumerate([(0.3, 0.1), (0.6, 0.4), (1.5, 0.05)])
+    ]
+    rng = np.random.default_rng(8)
+    n = 80
+    omega = rng.normal(0.0, 2.0, n)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 3.0, n), dt=0.01)
+    problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
+    p0 = problems[0]
+    m, t = _least_error_rows(
+        p0,
+        np.stack([p.t_lo for p in problems]),
+        np.stack([p.t_hi for p in problems]),
+        np.array([p.alpha for p in problems]),
+    )
+    for j, p in enumerate(problems):
+        m_want, t_want = least_error(p)
+        total_got, total_want = p.s * m[j] + t[j], p.s * m_want + t_want
+        assert total_got == pytest.approx(total_want, abs=1e-12)
+        i_got, i_want = p.brake_current(m[j]), p.brake_current(m_want)
+        e_got = p.r_brake * i_got**2 + p.alpha * t[j] ** 2
+        e_want = p.r_brake * i_want**2 + p.alpha * t_want**2
+        assert e_got == pytest.approx(e_want, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize("brake_model", ["linear", "saturating"])
+def test_piece_model_root_lands_on_the_aim(simple_parts, brake_model):
+    """The piece model through one pass (the sums of c² per kind, energy weight and
+    segment) is exact on the piece: where no sample changes regime between the pass's
+    μ and the model's root, a pass at the root gives PI = B·(1 − 1e-14) to 1e-12,
+    saturated motors and the trapezoid's half-weight ends included; where the
+    saturated samples alone exceed the budget the piece has no root (NaN)."""
+    from sbwopt.allocation.batched import _Motors
+
+    spring, brake, motors, tr = _four_motor_group(simple_parts, brake_model)
+    budget = 2.5  # every motor reaches it, the weak ones saturated on many samples
+    problems = build_group(
+        [Design(spring=spring, brake=brake, motor=m) for m in motors], tr, budget
+    )
+    g = _Motors(problems)
+    idx = np.arange(len(motors))
+
+    def regimes(got):
+        lo, hi = g.t_lo_p[idx], g.t_hi_p[idx]
+        at_knot = np.isin(got.m, g.knots) | (got.m == g.m_lo)
+        return (got.t > lo) & (got.t < hi), at_knot
+
+    answer = np.array([sol.multiplier for sol in solve_group(problems)])
+    assert np.all(np.isfinite(answer) & (answer > 0.0))
+    landed = 0
+    far = np.full(len(motors), 30.0)
+    for mu, near in ((answer * 0.998, True), (answer * 1.003, True), (far, False)):
+        got = g.step(idx, mu, model=True)
+        assert got.sums is not None
+        roots = g.piece_roots(got.sums, idx, mu, got.pi)
+        # the saturated samples' residuals are constants on the piece: where they
+        # alone exceed the budget, the piece has no root
+        floor = got.sums[:, 2].sum(axis=(1, 2)) / tr.n
+        assert not np.any(np.isfinite(roots) & (floor >= budget))
+        if near:  # next to the answer, the piece holds the root
+            assert np.all(np.isfinite(roots))
+        again = g.step(idx, np.exp(np.where(np.isfinite(roots), roots, 0.0)))
+        before, after = regimes(got), regimes(again)
+        for j in np.flatnonzero(np.isfinite(roots)):
+            if all(np.array_equal(x[j], y[j]) for x, y in zip(before, after, strict=True)):
+                assert again.pi[j] == pytest.approx(budget * (1 - 1e-14), rel=1e-12)
+                landed += 1
+    assert landed >= 4  # most motors keep their regimes between the pass and the root

@@ -15,14 +15,23 @@ ends at the answer the per-design path gives, to its tolerance.  The
 least-error allocation, where the budget may be out of reach, is one array
 over motors too.
 
-Two things make a pass cheaper than the per-design one besides the one array.
-First, μ scales with α (the PI of an unbounded motor depends on μ/α only), so
-one pilot motor is solved first and every other motor starts from the pilot's
-μ scaled by its α: three or four passes instead of five to seven.  Second,
-with the motor unbounded only the brake segments that start at or below
-max(m_lo, s·e) can hold a sample's minimiser (G ≥ 0 and non-decreasing), so
-the samples where the brake stays at its drag need no segment at all and most
-others one; the samples are reordered once so that each kind is a slice.
+Three things make the search cheaper than the per-design one besides the one
+array.  First, μ nearly scales with α (without a brake the PI of an unbounded
+motor depends on μ/α only), so one pilot motor is solved first and every other
+motor starts from the pilot's μ scaled by its α.  Second, the first pass of
+each motor also gives the *piece model* of PI(μ) (:meth:`_Motors.piece_roots`):
+on the range of μ where no sample changes regime every residual is a closed
+form in μ with a constant of its own, and samples of one energy weight and
+brake segment share the rest, so a few sums are the whole model and its root
+takes a few operations per motor.  The next pass, at that root, settles
+wherever no sample changed regime on the way: two passes for most motors
+instead of three or four (the later steps are the usual Newton and Illinois
+ones).  Third, with the motor unbounded only the brake segments that start at
+or below max(m_lo, s·e) can hold a sample's minimiser (G ≥ 0 and
+non-decreasing), so the samples where the brake stays at its drag need no
+segment at all and most others one; the samples are reordered once so that
+each kind is a slice, and one pass gives the minimisers, the brake currents,
+the PI and its slope together (:meth:`_Motors.step`).
 
 Covered: motors that drive the handwheel directly or behind a stage of
 η = 1 (no halves), without an RMS limit, or with one that the budget's
@@ -46,7 +55,6 @@ design's :class:`~sbwopt.allocation.result.AllocationResult` says.
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Generator, Sequence
 from dataclasses import dataclass, replace
 from typing import Literal, overload
@@ -65,11 +73,13 @@ from .separable import (
     IllinoisBracket,
     SeparableSolution,
     bracketing_step,
+    largest_share_within,
     least_error,
     least_error_candidates,
     least_error_rms,
     regime_candidates,
     solve_separable,
+    split_candidates,
 )
 
 __all__ = [
@@ -93,7 +103,7 @@ _CHUNK_MOTORS = 8
 _Sol = tuple[np.ndarray, np.ndarray]
 #: a search's solution at one μ: brake magnitudes, motor torques, brake currents
 _Probe = tuple[np.ndarray, np.ndarray, np.ndarray]
-_Search = Generator[float, tuple[float, float, _Probe], dict]
+_Search = Generator[float, tuple[float, float, _Probe, float], dict]
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +112,9 @@ class _Pass:
 
     ``m``, ``t``, ``ib``: brake magnitudes (N·m), motor torques (N·m), brake
     currents (A), motors × samples; ``pi``: PI per motor, (N·m)²; ``slope``:
-    d log PI/d log μ per motor (NaN where the PI is 0).
+    d log PI/d log μ per motor (NaN where the PI is 0); ``sums``: the piece model
+    through this pass (:meth:`_Motors.piece_roots`), motors × 4 kinds × energy
+    weights × segments, or None.
     """
 
     m: np.ndarray
@@ -110,6 +122,7 @@ class _Pass:
     ib: np.ndarray
     pi: np.ndarray
     slope: np.ndarray
+    sums: np.ndarray | None  # the piece model's sums of c² (None: not asked for)
 
 
 def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
@@ -120,8 +133,9 @@ def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
 
 def _rows(idx: np.ndarray) -> np.ndarray | slice:
     """``idx`` as a slice where it is a run of consecutive indices (rows as views, no copy)."""
-    if idx.size and idx[-1] - idx[0] == idx.size - 1 and np.all(np.diff(idx) == 1):
-        return slice(int(idx[0]), int(idx[-1]) + 1)
+    ids = idx.tolist()
+    if ids and ids == list(range(ids[0], ids[0] + len(ids))):
+        return slice(ids[0], ids[0] + len(ids))
     return idx
 
 
@@ -163,6 +177,7 @@ class _Motors:
     def __init__(self, problems: Sequence[AllocationProblem]):
         p0 = self.p0 = problems[0]
         self.n = p0.n
+        self.budget = float(p0.pi_max_nm2)
         self.alpha = np.array([float(p.alpha) for p in problems])
         self.t_lo = np.stack([p.t_lo for p in problems])
         self.t_hi = np.stack([p.t_hi for p in problems])
@@ -192,8 +207,9 @@ class _Motors:
         self.wrss = np.broadcast_to(wrss, shape)[perm]
         self.wrsa = np.broadcast_to(wrsa, shape)[perm]
         self.e_p, self.s_p, self.w_p = p0.e[perm], p0.s[perm], p0.w[perm]
-        self.t_lo_p = np.ascontiguousarray(self.t_lo[:, perm])
-        self.t_hi_p = np.ascontiguousarray(self.t_hi[:, perm])
+        # np.take keeps rows contiguous (x[:, perm] would give a column-major array)
+        self.t_lo_p = np.take(self.t_lo, perm, axis=1)
+        self.t_hi_p = np.take(self.t_hi, perm, axis=1)
         # the motor's cost per sample, w·α (the RMS multiplier ν is 0 here)
         self.wa = self.w_p[None, :] * self.alpha[:, None]
         # the brake at its drag: r = e − s·m_lo
@@ -219,6 +235,15 @@ class _Motors:
             np.take_along_axis(x[multi], order, axis=1)
             for x in (self.lo_i, self.hi_i, kp, self.a, self.sig, self.wrss, self.wrsa)
         )
+        self.multi_off = np.where(self.multi[2], 0.0, np.inf)
+        # the piece model of PI(μ) (:meth:`piece_roots`): samples by energy weight
+        # (two values: the trapezoid's ends and the rest) and by segment
+        self.w_vals, w_id = np.unique(self.w_p, return_inverse=True)
+        self.n_seg = p0.seg_lo.size
+        self.key0 = w_id.reshape(-1) * self.n_seg  # motor free, brake at a knot
+        self.one_seg = col
+        self.multi_seg = order
+        self.piece_model = self.w_vals.size <= 4
 
     def _pack(self, e, s, lo_i, hi_i, valid) -> tuple[np.ndarray, int, int, np.ndarray]:
         """The search's order of the samples and the segments that can hold their minimiser.
@@ -285,19 +310,7 @@ class _Motors:
 
     def least_error(self, idx: np.ndarray) -> _Sol:
         """:func:`~sbwopt.allocation.separable.least_error` for motors ``idx`` at once."""
-        p0 = self.p0
-        b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
-        b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
-        lo_tot, hi_tot = b_lo + self.t_lo[idx], b_hi + self.t_hi[idx]
-        f, m_c, t_c = least_error_candidates(
-            p0,
-            np.clip(p0.e, lo_tot, hi_tot)[..., None],
-            self.t_lo[idx, :, None],
-            self.t_hi[idx, :, None],
-            self.alpha[idx, None, None],
-        )
-        k = np.argmin(f, axis=-1)
-        return _take(f, k, m_c), _take(f, k, t_c)
+        return _least_error_rows(self.p0, self.t_lo[idx], self.t_hi[idx], self.alpha[idx])
 
     # --------------------------------------------------------- in the search's order
     def pi_p(self, m: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -310,7 +323,7 @@ class _Motors:
         per = self.p0.r_brake * ib**2 + self.alpha[idx, None] * t**2
         return per @ self.w_p
 
-    def step(self, idx: np.ndarray, mu: np.ndarray) -> _Pass:
+    def step(self, idx: np.ndarray, mu: np.ndarray, model: bool = False) -> _Pass:
         """One pass of the search for motors ``idx`` at multipliers ``mu`` > 0.
 
         The per-sample minimisers of the Lagrangian
@@ -322,7 +335,9 @@ class _Motors:
         brake at its drag, on its one candidate segment, or the least of its
         candidates), whose segment then gives the current and the slope's
         brake term; only the (motor, sample) pairs whose motor torque leaves
-        its bounds are solved again with the three motor regimes.
+        its bounds are solved again with the three motor regimes.  With
+        ``model``, also the sums of the piece model of PI(μ) through this pass
+        (:meth:`piece_roots`).
         """
         q = (mu / self.n)[:, None]
         rows = _rows(idx)
@@ -335,6 +350,11 @@ class _Motors:
         m, r, ib = np.empty(shape), np.empty(shape), np.empty(shape)
         d = inv.copy()  # −(dρ/dq)/ρ: 1/(w·α + q) with the brake at a knot
         a0, a1 = self.n_off, self.n_off + self.n_one
+        model = model and self.piece_model
+        # the piece model's entries: each sample's group (key) and its constant c
+        key = np.broadcast_to(self.key0, shape).copy() if model else None
+        c = np.empty(shape) if model else None
+        ws = self.w_vals.size * self.n_seg
         m[:, :a0] = self.m_lo[:a0]
         r[:, :a0] = self.r_off
         ib[:, :a0] = self.i_off
@@ -356,6 +376,9 @@ class _Motors:
             x /= den
             x *= free
             d[:, a0:a1] += x
+            if key is not None and c is not None:  # a free brake: r = c/(a_b + β)
+                key[:, a0:a1] += free * (ws + self.one_seg)
+                np.multiply(r[:, a0:a1], np.where(free, den, 1.0), out=c[:, a0:a1])
         if self.n > a1:
             lo_i, hi_i, valid, a, sig, wrss, wrsa = self.multi
             n_m, width = lo_i.shape
@@ -369,7 +392,7 @@ class _Motors:
             cur = a + sig * m_c
             f = self.wr[a1:] * cur * cur
             f += (b * r_c) * r_c
-            f[:, ~valid] = np.inf
+            f += self.multi_off  # inf on the columns a sample does not use
             # the first least value per (motor, sample): one flat gather per array
             k = np.argmin(f, axis=-1)
             at = k + width * np.arange(k.size).reshape(k.shape)
@@ -381,23 +404,94 @@ class _Motors:
             free = (mk > lo_i.reshape(-1)[col]) & (mk < hi_i.reshape(-1)[col])
             rm = ratio[:, a1:]
             x = rm * rm
-            x /= den.reshape(-1)[at]
+            den_k = den.reshape(-1)[at]
+            x /= den_k
             x *= free
             d[:, a1:] += x
+            if key is not None and c is not None:
+                key[:, a1:] += free * (ws + self.multi_seg.reshape(-1)[col])
+                np.multiply(r[:, a1:], np.where(free, den_k, 1.0), out=c[:, a1:])
         np.maximum(ib, 0.0, out=ib)
+        if c is not None:
+            c[:, :a0] = self.r_off
         t = kappa * r
         lo, hi = self.t_lo_p[rows], self.t_hi_p[rows]
         pi_, ii = np.nonzero((t < lo) | (t > hi))
         if pi_.size:
-            self._bounded_pairs(q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d)
+            self._bounded_pairs(q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c)
         res = r - t
         res *= res
         pi = res.sum(axis=1) / self.n
         with np.errstate(divide="ignore", invalid="ignore"):
             slope = -2.0 * q[:, 0] * np.einsum("ij,ij->i", res, d) / (self.n * pi)
-        return _Pass(m, t, ib, pi, np.where(pi > 0.0, slope, np.nan))
+        sums = None
+        if key is not None and c is not None:
+            k_all = 4 * ws
+            key += (np.arange(shape[0]) * k_all)[:, None]
+            sums = np.bincount(key.ravel(), weights=(c * c).ravel(), minlength=shape[0] * k_all)
+            sums = sums.reshape(shape[0], 4, self.w_vals.size, self.n_seg)
+        return _Pass(m, t, ib, pi, np.where(pi > 0.0, slope, np.nan), sums)
 
-    def _bounded_pairs(self, q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d) -> None:
+    def piece_roots(self, sums, idx, mu, pi0) -> np.ndarray:
+        """log μ where the piece model of PI through a pass meets the budget's aim.
+
+        On the piece of μ where no sample changes regime, each sample's residual
+        is a closed form in q = μ/n with a constant c of its own (:meth:`step`):
+        (1 − κ)·c with the motor free and the brake at a knot, (1 − κ)·c/(a_b + β)
+        with both free, c at a motor bound, c/(a_b + q) at a motor bound with the
+        brake free (κ = q/(w·α + q), β = w·α·κ, a_b = w·R_b·σ² of the segment).
+        Samples of one energy weight w and segment share everything but c, so
+        ``sums`` (motors × 4 kinds × weights × segments, the sums of c²) is the
+        whole model, and its root is found by Newton's method on log PI against
+        log q, a few operations per motor.  Exact where no sample changes regime
+        between the pass and the root: the next pass then settles.  NaN where
+        the model does not give the pass's own PI back (to 1e-9) or its Newton
+        steps do not settle.  ``idx``, ``mu``, ``pi0``: the motors, their
+        multipliers and PIs at the pass (any number of passes' rows at once).
+        """
+        alpha, q0 = self.alpha[idx], np.asarray(mu, float) / self.n
+        w = self.w_vals
+        h = w[:, None] * self.rss[None, :]  # a_b per weight and segment
+        wa = alpha[:, None] * w[None, :]  # motors × weights
+        s0, s1 = sums[:, 0, :, 0], sums[:, 1]
+        s2, s3 = sums[:, 2].sum(axis=(1, 2)), sums[:, 3]
+        target = self.budget * (1.0 - _AIM_RTOL)
+
+        def model(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            qc = q[:, None]
+            inv = 1.0 / (wa + qc)
+            ratio = wa * inv
+            r2 = ratio * ratio
+            d1 = h[None, :, :] + (qc * ratio)[:, :, None]
+            d3 = h[None, :, :] + qc[:, :, None]
+            t1 = s1 / (d1 * d1)
+            t3 = s3 / (d3 * d3)
+            inner = s0 + t1.sum(axis=-1)
+            pi = ((r2 * inner).sum(axis=-1) + s2 + t3.sum(axis=(1, 2))) / self.n
+            dpi = (
+                (-2.0 * r2 * inv * inner).sum(axis=-1)
+                - 2.0 * (r2 * r2 * (t1 / d1).sum(axis=-1)).sum(axis=-1)
+                - 2.0 * (t3 / d3).sum(axis=(1, 2))
+            ) / self.n
+            return pi, dpi
+
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            x = np.log(q0)
+            pi, dpi = model(q0)
+            ok = np.isfinite(pi) & (pi0 > 0.0) & (np.abs(pi - pi0) <= 1e-9 * pi0)
+            for _ in range(30):
+                f = np.log(pi) - np.log(target)
+                g = np.exp(x) * dpi / pi  # d log PI/d log q (< 0)
+                ok &= np.isfinite(f) & np.isfinite(g) & (g < 0.0)
+                if not ok.any() or np.all(np.abs(f[ok]) <= 1e-14):
+                    break
+                x = np.where(ok, x - np.clip(f / g, -2.0, 2.0), x)
+                pi, dpi = model(np.exp(x))
+            f = np.log(pi) - np.log(target)  # at the x returned
+            ok &= np.abs(f) <= 1e-13
+        return np.where(ok, x + np.log(self.n), np.nan)
+
+    def _bounded_pairs(self, q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c) -> None:
         """Solve again, in place, the (motor ``pi_``, sample ``ii``) pairs whose motor
         torque left its bounds, with the motor's bounds as three regimes.
 
@@ -426,6 +520,9 @@ class _Motors:
                 r[po, io] = self.r_off[io]
                 ib[po, io] = self.i_off[io]
                 d[po, io] = 0.0  # the motor at a bound, the brake at its drag
+                if key is not None and c is not None:  # a constant residual
+                    key[po, io] = self.key0[io] + 2 * self.w_vals.size * self.n_seg
+                    c[po, io] = self.r_off[io] - t[po, io]
                 rest &= ~off
             one = zero_in & (ii >= a0) & (ii < a1)
             if one.any():
@@ -437,28 +534,45 @@ class _Motors:
                     q[po], wa[po, io, None], lo_p[one, None], hi_p[one, None], io,
                     (a_1, sig1, lo1, hi1, np.ones(lo1.shape, bool), wrss1, wrsa1),
                 )  # fmt: skip
-                self._put(po, io, mb, tb, q, wa, lo_p[one], hi_p[one], m, t, r, ib, d)
+                self._put(po, io, mb, tb, q, wa, lo_p[one], hi_p[one], m, t, r, ib, d, key, c)
                 rest &= ~one
         if rest.any():
             po, io = pi_[rest], ii[rest]
             mb, tb = self._three_regimes(
                 q[po], wa[po, io, None], lo_p[rest, None], hi_p[rest, None], io
             )
-            self._put(po, io, mb, tb, q, wa, lo_p[rest], hi_p[rest], m, t, r, ib, d)
+            self._put(po, io, mb, tb, q, wa, lo_p[rest], hi_p[rest], m, t, r, ib, d, key, c)
 
-    def _put(self, po, io, mb, tb, q, wa, lo_p, hi_p, m, t, r, ib, d) -> None:
-        """Write the solutions (mb, tb) of pairs (po, io) into a pass's arrays."""
+    def _put(self, po, io, mb, tb, q, wa, lo_p, hi_p, m, t, r, ib, d, key, c) -> None:
+        """Write the solutions (mb, tb) of pairs (po, io) into a pass's arrays.
+
+        With ``key`` and ``c``, also their entries of the piece model: the
+        residual is (1 − κ)·c/(a_b + β) with the motor free (β = w·α·κ), c/(a_b + q)
+        at a bound, c/a_b's limit (a constant) with the brake at a knot.
+        """
         m[po, io], t[po, io] = mb, tb
-        r[po, io] = self.e_p[io] - self.s_p[io] * mb
+        r_new = self.e_p[io] - self.s_p[io] * mb
+        r[po, io] = r_new
         ib[po, io] = self.p0.brake_current(mb)
-        d[po, io] = self._pair_slope(q[po, 0], wa[po, io], lo_p, hi_p, mb, tb, io)
+        qp = q[po, 0]
+        d[po, io], motor_free, brake_free, seg, ab = self._pair_slope(
+            qp, wa[po, io], lo_p, hi_p, mb, tb, io
+        )
+        if key is not None and c is not None:
+            w_all = self.w_vals.size * self.n_seg
+            cat = np.where(motor_free, 0, 2) + brake_free
+            key[po, io] = self.key0[io] + cat * w_all + np.where(brake_free, seg, 0)
+            beta = wa[po, io] * qp / (wa[po, io] + qp)
+            base = np.where(motor_free, r_new, r_new - tb)
+            c[po, io] = base * np.where(brake_free, ab + np.where(motor_free, beta, qp), 1.0)
 
-    def _pair_slope(self, q, wa, lo, hi, m, t, rows) -> np.ndarray:
+    def _pair_slope(self, q, wa, lo, hi, m, t, rows) -> tuple[np.ndarray, ...]:
         """−(dρ/dq)/ρ of (motor, sample) pairs solved with the three regimes.
 
         As :func:`~sbwopt.allocation.separable._pi_log_slope` takes it: the
         motor free where its torque is inside its bounds (and not 0), the brake
         free where its magnitude is at no knot of the map and not at its drag.
+        Returns it with those two flags, the brake's segment and its a_b = w·R_b·σ².
         """
         p0 = self.p0
         motor_free = (t > lo) & (t < hi) & (t != 0.0)
@@ -470,16 +584,18 @@ class _Motors:
             ab = self.w_p[rows] * self.rss[k]
         else:
             brake_free = np.zeros(m.shape, bool)
+            k = np.zeros(m.shape, int)
             ab = np.zeros(m.shape)
         wq = wa + q
         ratio = wa / wq
         beta = ratio * q
         with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
-            return np.where(
+            d = np.where(
                 motor_free,
                 np.where(brake_free, 1.0 / wq + ratio * ratio / (ab + beta), 1.0 / wq),
                 np.where(brake_free, 1.0 / (ab + q), 0.0),
             )
+        return d, motor_free, brake_free, k, ab
 
     def _three_regimes(self, q, wa, lo, hi, rows) -> tuple[np.ndarray, np.ndarray]:
         """Exact minimisers of (motor, sample) pairs with the motor bounds as three regimes.
@@ -515,23 +631,95 @@ class _Motors:
         return best_m, best_t
 
 
+def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha) -> _Sol:
+    """:func:`~sbwopt.allocation.separable.least_error` of motors that share ``p0``'s
+    demand and brake: per motor and sample the demand clipped to what brake and
+    motor can add, split for least energy R_b·G(m)² + α·τ².
+
+    ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (motors) are the motors'.
+    The split's energy on m >= P = max(L, m_lo, s·T) (L the least m the motor's
+    bounds allow) cannot fall where G is non-negative and non-decreasing: both
+    terms rise there.  So only the segments from the one that holds L to the
+    last that starts at or below P are candidates: the (motor, sample) pairs
+    with one are split on it in one array, the others on theirs
+    (:func:`~sbwopt.allocation.separable.split_candidates`), each taking the
+    first least value as over every segment.  Every segment stays a candidate
+    where the map falls somewhere.
+    """
+    b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
+    b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
+    total = np.clip(p0.e, b_lo + t_lo, b_hi + t_hi)
+    alpha = np.asarray(alpha, float)
+    ends = _least_error_ends(p0, total, t_lo, t_hi)
+    if ends is None:
+        f, m_c, t_c = least_error_candidates(
+            p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[:, None, None]
+        )
+        k = np.argmin(f, axis=-1)
+        return _take(f, k, m_c), _take(f, k, t_c)
+    first, last = ends
+    _, m_c, t_c = least_error_candidates(
+        p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[:, None, None],
+        segments=first[..., None],
+    )  # fmt: skip
+    m, t = m_c[..., 0], np.broadcast_to(t_c, m_c.shape)[..., 0].copy()
+    rows, cols = np.nonzero(last > first)
+    if rows.size:  # the pairs with more candidates, each on its own
+        span = last[rows, cols] - first[rows, cols]
+        seg = first[rows, cols][:, None] + np.arange(int(span.max()) + 1)[None, :]
+        seg = np.minimum(seg, last[rows, cols][:, None])  # past the last: repeat it (a tie)
+        f, m_c, t_c = split_candidates(
+            p0.s[cols, None], p0.m_lo[cols, None], p0.m_hi, p0.r_brake,
+            p0.seg_a[seg], p0.seg_sigma[seg], p0.seg_lo[seg], p0.seg_hi[seg],
+            total[rows, cols, None], t_lo[rows, cols, None], t_hi[rows, cols, None],
+            alpha[rows, None],
+        )  # fmt: skip
+        k = np.argmin(f, axis=-1)
+        m[rows, cols] = _take(f, k, m_c)
+        t[rows, cols] = _take(f, k, t_c)
+    return m, t
+
+
+def _least_error_ends(p0: AllocationProblem, total, t_lo, t_hi):
+    """The first and last candidate segment of :func:`_least_error_rows` per motor and
+    sample (indices into the map's segments), or None for every segment."""
+    n_seg = p0.seg_lo.size
+    cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
+    cur_hi = p0.seg_a + p0.seg_sigma * p0.seg_hi
+    rising = np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)
+    if n_seg < 2 or not (rising and np.all(cur_hi[:-1] <= cur_lo[1:] + 1e-12)):
+        return None  # a map that falls somewhere: every segment stays
+    s = p0.s
+    # m within s·[T − hi, T − lo] and [m_lo, T_b]: its least value L, and P
+    low = np.maximum(np.minimum(s * (total - t_hi), s * (total - t_lo)), p0.m_lo)
+    top = np.maximum(low, np.maximum(p0.m_lo, s * total))
+    first = np.clip(np.searchsorted(p0.seg_hi, low.ravel(), side="left"), 0, n_seg - 1)
+    last = np.clip(np.searchsorted(p0.seg_lo, top.ravel(), side="right") - 1, 0, n_seg - 1)
+    return first.reshape(low.shape), np.maximum(last, first).reshape(low.shape)
+
+
 def _search(budget: float, pi_min: float, pi0: float, sol0: _Probe, x0: float) -> _Search:
     """One motor's search on x = log μ, as :func:`solve_separable` makes it.
 
     A generator: it yields the x to probe next and is sent back the PI there,
-    d log PI/d log μ and the per-sample minimisers; it returns the bracket's
-    state when the search ends (``hi_sol`` None: no μ met the budget).
+    d log PI/d log μ, the per-sample minimisers and the piece model's root (NaN
+    where there is none); it returns the bracket's state when the search ends
+    (``hi_sol`` None: no μ met the budget).  Before a bracket is found, a root
+    that lies toward the budget is the next probe instead of the Newton step;
+    every probe is a pass of its own, so the answer is the one the steps of
+    :func:`solve_separable` settle on, whichever point they probe.
     """
     target = float(np.log(budget) + np.log1p(-_AIM_RTOL))
     lo_mu, lo_sol, lo_pi = 0.0, sol0, pi0
     hi_mu, hi_sol, hi_pi = np.inf, None, -np.inf
+    x_root = float("nan")  # the piece model's root from the last pass, if any
 
     def settled() -> bool:
         return hi_sol is not None and hi_pi >= budget * (1 - _SETTLE_RTOL)
 
-    def probe(x: float, answer: tuple[float, float, _Probe]) -> tuple[float, bool, float]:
-        nonlocal lo_mu, lo_sol, lo_pi, hi_mu, hi_sol, hi_pi
-        val, slope, sol = answer
+    def probe(x: float, answer: tuple[float, float, _Probe, float]) -> tuple[float, bool, float]:
+        nonlocal lo_mu, lo_sol, lo_pi, hi_mu, hi_sol, hi_pi, x_root
+        val, slope, sol, x_root = answer
         mu_x = float(np.exp(x))
         above = val > budget
         if above and mu_x > lo_mu:
@@ -545,7 +733,11 @@ def _search(budget: float, pi_min: float, pi0: float, sol0: _Probe, x0: float) -
     last = (x, fx, slope)
     it = 1
     while it < _MAX_ITER and not settled() and (lo_mu == 0.0 or hi_sol is None):
-        x = bracketing_step(last, hi_sol is None, lo_pi, hi_pi, budget, pi_min)
+        toward = x_root > x if hi_sol is None else x_root < x  # where the budget lies
+        if np.isfinite(x_root) and toward:
+            x = x_root  # the piece model's root: exact where no sample changes regime
+        else:
+            x = bracketing_step(last, hi_sol is None, lo_pi, hi_pi, budget, pi_min)
         if x > 690.0 or x < -690.0:
             break
         fx, _, slope = probe(x, (yield x))
@@ -650,22 +842,36 @@ def _solve_shared(
             for k, x in zip(ids, x0, strict=True)
         }
         pending = {k: next(gen) for k, gen in searches.items()}
+        first = g.piece_model  # each search's first pass also gives the piece model's root
         while pending:
             ids_now = list(pending)
             x_now = np.fromiter(pending.values(), float, len(pending))
             pending = {}
+            passes = []
             for c in range(0, len(ids_now), _CHUNK_MOTORS):  # arrays that stay in cache
                 idx = np.asarray(ids_now[c : c + _CHUNK_MOTORS])
                 mu = np.exp(x_now[c : c + _CHUNK_MOTORS])
-                got = g.step(idx, mu)
+                passes.append((idx, mu, g.step(idx, mu, model=first)))
+            roots = np.full(len(ids_now), np.nan)
+            if first:  # the roots of every chunk's models at once
+                roots = g.piece_roots(
+                    np.concatenate([got.sums for _, _, got in passes]),
+                    np.concatenate([idx for idx, _, _ in passes]),
+                    np.concatenate([mu for _, mu, _ in passes]),
+                    np.concatenate([got.pi for _, _, got in passes]),
+                )
+            at = 0
+            for idx, _, got in passes:
                 pi, slope = got.pi.tolist(), got.slope.tolist()
                 for j, k in enumerate(idx.tolist()):
                     try:
                         pending[k] = searches[k].send(
-                            (pi[j], slope[j], (got.m[j], got.t[j], got.ib[j]))
+                            (pi[j], slope[j], (got.m[j], got.t[j], got.ib[j]), float(roots[at]))
                         )
                     except StopIteration as stop:
                         ends[k] = stop.value
+                    at += 1
+            first = False
 
     if todo:
         # μ scales with the motor's cost coefficient α (the PI of an unbounded motor
@@ -705,7 +911,7 @@ def _solve_shared(
         lo_ib = np.stack([ends[k]["lo_sol"][2] for k in done])
         hi_e, lo_e = g.energy_p(idx, hi_ib, hi_t), g.energy_p(idx, lo_ib, lo_t)
         # back to the samples' order
-        hi_m, hi_t, hi_ib = hi_m[:, g.inv], hi_t[:, g.inv], hi_ib[:, g.inv]
+        hi_m, hi_t, hi_ib = (np.take(x, g.inv, axis=1) for x in (hi_m, hi_t, hi_ib))
         for j, k in enumerate(done):
             st = ends[k]
             bound = hi_e[j] + st["hi_mu"] * (st["hi_pi"] - budget)
@@ -815,7 +1021,7 @@ def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]
 
     The same steps for every problem at once: the least-error allocation, the
     full share of the brake's shortfall (u = 1), the least motor torque (u = 0),
-    else the bisection on u, each problem until its interval is adjacent floats.
+    else the largest share u that keeps the limit (:func:`~sbwopt.allocation.separable.largest_share_within`), to adjacent floats.
     """
     p0 = problems[0]
     limit = np.array([float(p.rms_limit_nm) for p in problems])  # type: ignore[arg-type]
@@ -834,8 +1040,8 @@ def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]
     def rms(t: np.ndarray) -> np.ndarray:
         return np.sqrt(np.mean(t * t, axis=1))
 
-    g = _Motors(problems)
-    m, t = g.least_error(np.arange(len(problems)))
+    alpha = np.array([float(p.alpha) for p in problems])
+    m, t = _least_error_rows(p0, t_lo, t_hi, alpha)
     done = rms(t) <= limit
     k = len(problems)
     for u, keep in ((1.0, lambda r: r <= limit), (0.0, lambda r: r > limit)):
@@ -844,16 +1050,14 @@ def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]
         m = np.where(take[:, None], m_u, m)
         t = np.where(take[:, None], t_u, t)
         done |= take
-    lo, hi = np.zeros(k), np.ones(k)  # rms(u = lo) <= limit < rms(u = hi)
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        active = ~done & (lo < mid) & (mid < hi)
-        if not active.any():
-            break
-        ok = rms(share(mid)[1]) <= limit
-        lo = np.where(active & ok, mid, lo)
-        hi = np.where(active & ~ok, mid, hi)
-    m_b, t_b = share(lo)
+
+    def probe(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t_u = np.clip(u[:, None] * gap, t_lo, t_hi)
+        return rms(t_u), t_u
+
+    # rms(u = 0) <= limit < rms(u = 1) where not done; τ_e = u, so ρ = 1
+    share_u = largest_share_within(probe, limit, gap, t_lo, t_hi, 1.0, share(np.ones(k))[1], ~done)
+    m_b, t_b = share(share_u)
     m = np.where(done[:, None], m, m_b)
     t = np.where(done[:, None], t, t_b)
     return [(m[j], t[j]) for j in range(k)]
@@ -899,29 +1103,38 @@ def build_group(
     if derived:
         # the interval on u = τ_e from the peak, voltage and output limits, every motor at once
         motors = [designs[j].motor for j, _ in derived]
+        assert all(mo is not None for mo in motors), "a derived design has a motor"
         peak = np.array([mo.peak_torque_nm for mo in motors])[:, None]  # type: ignore[union-attr]
         n = derived[0][1].n
         lo = np.broadcast_to(-peak, (len(motors), n)).copy()
         hi = np.broadcast_to(peak, (len(motors), n)).copy()
         omega = np.asarray(trace.steer_rate_rad_s, float)
-        for row, mo in enumerate(motors):
-            assert mo is not None, "a derived design has a motor"
-            ke = mo.back_emf_constant
-            if mo.voltage_v is not None and ke is not None:
-                kr = mo.torque_constant_nm_per_a / mo.resistance_ohm
-                np.maximum(lo[row], kr * (-mo.voltage_v + ke * omega), out=lo[row])
-                np.minimum(hi[row], kr * (mo.voltage_v + ke * omega), out=hi[row])
+        volt = [
+            (row, mo.torque_constant_nm_per_a / mo.resistance_ohm, mo.voltage_v, ke)
+            for row, mo in enumerate(motors)
+            if mo is not None
+            and mo.voltage_v is not None
+            and (ke := mo.back_emf_constant) is not None
+        ]
+        if volt:
+            rows_v = np.array([v[0] for v in volt])
+            kr, v_v, ke_v = (np.array([v[k] for v in volt], float)[:, None] for k in (1, 2, 3))
+            back = ke_v * omega[None, :]
+            lo[rows_v] = np.maximum(lo[rows_v], kr * (-v_v + back))
+            hi[rows_v] = np.minimum(hi[rows_v], kr * (v_v + back))
+        tops = [designs[j].motor_stage.max_output_torque_nm for j, _ in derived]
+        capped = [row for row, top in enumerate(tops) if top is not None]
+        if capped:  # |u| <= T_out: the motor path has no passive torque here
+            top_c = np.array([tops[row] for row in capped], float)[:, None]
+            lo[capped] = np.maximum(lo[capped], -top_c)
+            hi[capped] = np.minimum(hi[capped], top_c)
+        empty = lo > hi
+        if empty.any():
+            lo[empty] = 0.0
+            hi[empty] = 0.0
         for row, (j, base) in enumerate(derived):
             d, mo, train = designs[j], motors[row], base.train
             assert mo is not None and train is not None, "a derived design has a drivetrain"
-            top = d.motor_stage.max_output_torque_nm
-            if top is not None:  # the motor path has no passive torque here
-                np.maximum(lo[row], -top, out=lo[row])
-                np.minimum(hi[row], top, out=hi[row])
-            empty = lo[row] > hi[row]
-            if empty.any():
-                lo[row, empty] = 0.0
-                hi[row, empty] = 0.0
             if d.motor_stage is not train.motor_stage:
                 train = replace(train, motor_stage=d.motor_stage)
             out[j] = _derive(
@@ -931,7 +1144,7 @@ def build_group(
                 t_hi=hi[row],
                 alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
                 rms_limit_nm=mo.continuous_torque_nm,
-                motor_bounds_empty=empty,
+                motor_bounds_empty=empty[row],
                 train=train,
                 output_rms_limit_nm=d.motor_stage.continuous_output_torque_nm,
             )
@@ -965,11 +1178,12 @@ def _same_brake_path(a: Design, b: Design) -> bool:
 
 
 def _derive(base: AllocationProblem, **changes) -> AllocationProblem:
-    """``dataclasses.replace(base, **changes)`` without its ``__init__`` (a shallow copy
-    with the changed fields; every field of a derived problem is set here or shared)."""
-    p = copy.copy(base)
-    for name, value in changes.items():
-        object.__setattr__(p, name, value)
+    """``dataclasses.replace(base, **changes)`` without its ``__init__``: a shallow copy
+    with the changed fields (every field of a derived problem is set here or shared,
+    and :class:`AllocationProblem` has no ``__post_init__`` to run)."""
+    p = object.__new__(type(base))
+    p.__dict__.update(base.__dict__)
+    p.__dict__.update(changes)
     return p
 
 

@@ -50,8 +50,10 @@ __all__ = [
     "solve_for_multiplier",
     "least_error",
     "least_error_rms",
+    "largest_share_within",
     "regime_candidates",
     "least_error_candidates",
+    "split_candidates",
     "safe_div",
     "IllinoisBracket",
     "bracketing_step",
@@ -398,7 +400,7 @@ def _two_sided(c: _Prepared, q: float) -> tuple[np.ndarray, np.ndarray]:
     return m, t
 
 
-def least_error_candidates(p: AllocationProblem, t, lo, hi, alpha):
+def least_error_candidates(p: AllocationProblem, t, lo, hi, alpha, segments=None):
     """Per sample and brake segment, the least-energy split of a total torque ``t``.
 
     The motor torque τ_m = t − s·m must lie in [lo, hi], so m lies in
@@ -407,28 +409,51 @@ def least_error_candidates(p: AllocationProblem, t, lo, hi, alpha):
     ``hi`` and ``alpha`` broadcast against samples × 1 (a leading motor axis
     is allowed).
 
+    ``segments``, if given, are the indices of the segments to try, one row
+    per sample (broadcast like ``t`` against a last axis of candidates);
+    otherwise every segment is tried.
+
     Returns
     -------
     (f, m, t)
         The energy per segment (inf where the segment cannot hold the split),
         the brake magnitude and the motor torque, N·m.
     """
-    s = p.s[:, None]
-    a, sig = p.seg_a[None, :], p.seg_sigma[None, :]
-    seg_lo = np.maximum(p.seg_lo[None, :], p.m_lo[:, None])
-    seg_hi = np.minimum(p.seg_hi[None, :], p.m_hi)
+    if segments is None:
+        a, sig = p.seg_a[None, :], p.seg_sigma[None, :]
+        seg_lo, seg_hi = p.seg_lo[None, :], p.seg_hi[None, :]
+    else:
+        a, sig = p.seg_a[segments], p.seg_sigma[segments]
+        seg_lo, seg_hi = p.seg_lo[segments], p.seg_hi[segments]
+    return split_candidates(
+        p.s[:, None], p.m_lo[:, None], p.m_hi, p.r_brake, a, sig, seg_lo, seg_hi, t, lo, hi,
+        alpha,
+    )  # fmt: skip
+
+
+def split_candidates(s, m_lo, m_hi, r_brake, a, sig, seg_lo, seg_hi, t, lo, hi, alpha):
+    """:func:`least_error_candidates` on explicit arrays (all broadcast together).
+
+    ``s`` and ``m_lo`` are the brake's sign and least magnitude per sample,
+    ``a``, ``sig``, ``seg_lo``, ``seg_hi`` its map's segments (a + σ·m on
+    [start, end]), ``m_hi`` its largest magnitude and ``r_brake`` its coil
+    resistance; ``t`` the total torque, ``lo``, ``hi`` the motor's bounds and
+    ``alpha`` its cost coefficient.
+    """
+    seg_lo = np.maximum(seg_lo, m_lo)
+    seg_hi = np.minimum(seg_hi, m_hi)
     # τ_m = t − s·m must lie in [lo, hi]  →  m in s·[t − hi, t − lo]
     x1, x2 = s * (t - hi), s * (t - lo)
     lo_i = np.maximum(seg_lo, np.minimum(x1, x2))
     hi_i = np.minimum(seg_hi, np.maximum(x1, x2))
     valid = lo_i <= hi_i + 1e-12
     hi_i = np.maximum(hi_i, lo_i)
-    den = p.r_brake * sig * sig + alpha
-    m_star = safe_div(alpha * s * t - p.r_brake * sig * a, den, lo_i)
+    den = r_brake * sig * sig + alpha
+    m_star = safe_div(alpha * s * t - r_brake * sig * a, den, lo_i)
     m_c = np.clip(m_star, lo_i, hi_i)
     t_c = np.clip(t - s * m_c, lo, hi)
     cur = a + sig * m_c
-    f = np.where(valid, p.r_brake * cur * cur + alpha * t_c * t_c, np.inf)
+    f = np.where(valid, r_brake * cur * cur + alpha * t_c * t_c, np.inf)
     return f, m_c, t_c
 
 
@@ -480,6 +505,72 @@ def _least_error_for_share(p: AllocationProblem, u: float) -> tuple[np.ndarray, 
     return m, t
 
 
+def largest_share_within(probe, limit, gap, t_lo, t_hi, rho, t_one, active) -> np.ndarray:
+    """Per row, the largest float u in [0, 1] whose motor torques keep the RMS limit.
+
+    The motor torques of share u are τ = clip(u·g, τ_lo, τ_hi) (g the brake's
+    shortfall) and the rated RMS is sqrt(mean(ρ·τ²)), ρ = 1/(N·κ)² per sample
+    (fixed for u > 0: the sign of τ is that of g).  The RMS rises with u, in
+    floating point too, so the answer is the u that bisection from [0, 1]
+    reaches, where lo and hi are adjacent floats.  On a piece where no sample
+    changes between clipped and free the mean square is (u²·A + C)/n, A =
+    Σ_free ρ·g², C = Σ_clipped ρ·τ², so each step probes that piece's root
+    where it lies strictly inside the bracket (the next float inward where it
+    points at the bracket's end, the midpoint every fourth step and where the
+    root is of no use), which ends in a few steps where bisection takes 53.
+
+    Parameters
+    ----------
+    probe : callable
+        ``probe(u)`` for a vector u (one entry per row) gives the RMS per row
+        (compared with ``limit`` exactly as the caller accepts it) and the
+        motor torques (rows × samples).
+    limit : ndarray
+        The RMS limit per row, N·m.
+    gap, t_lo, t_hi, rho : ndarray
+        g, τ_lo, τ_hi and ρ, broadcast to rows × samples.
+    t_one : ndarray
+        The motor torques at u = 1 (rows × samples): the first piece.
+    active : ndarray of bool
+        The rows to solve, each with RMS(0) <= limit < RMS(1); the others get 0.
+
+    Returns
+    -------
+    ndarray
+        u per row.
+    """
+    k = np.shape(limit)[0]
+    n = np.shape(t_one)[-1]
+    lo, hi = np.zeros(k), np.ones(k)
+    t = np.broadcast_to(t_one, (k, n))
+    target = n * np.asarray(limit, float) ** 2
+    g2 = rho * gap * gap
+    for step in range(300):  # every fourth step halves the bracket at least
+        todo = active & (np.nextafter(lo, np.inf) < hi)
+        if not todo.any():
+            break
+        free = (t > t_lo) & (t < t_hi)
+        a = np.where(free, g2, 0.0).sum(axis=-1)
+        c = np.where(free, 0.0, rho * t * t).sum(axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = np.sqrt(np.maximum(target - c, 0.0) / a)
+        mid = 0.5 * (lo + hi)
+        inside = np.isfinite(root) & (root > lo) & (root < hi)
+        x = np.where(inside, root, mid)
+        if step % 4 != 3:
+            x = np.where(np.isfinite(root) & (root <= lo), np.nextafter(lo, np.inf), x)
+            x = np.where(np.isfinite(root) & (root >= hi), np.nextafter(hi, -np.inf), x)
+        else:
+            x = mid
+        x = np.where(todo, x, lo)
+        got, t_x = probe(x)
+        ok = got <= limit
+        lo = np.where(todo & ok, x, lo)
+        hi = np.where(todo & ~ok, x, hi)
+        t = np.where(todo[:, None], t_x, t)
+    return np.where(active, lo, 0.0)
+
+
 def least_error_rms(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     """The least-error allocation under the motor's RMS limit (exact, no NLP).
 
@@ -489,8 +580,8 @@ def least_error_rms(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     leaves, dualising (1/n)·Σ τ² ≤ T_cont² with ν ≥ 0 gives per sample
     min (g − τ)² + ν·τ² over the motor's bounds, so τ = clip(g/(1 + ν), τ_lo, τ_hi)
     and the brake takes what is left, m = clip(s·(e − τ), m_lo, T_b).  The RMS
-    of τ rises with u = 1/(1 + ν) ∈ [0, 1], and u is found by bisection to
-    machine precision.  Where the limit does not bind, :func:`least_error`
+    of τ rises with u = 1/(1 + ν) ∈ [0, 1], and u is the largest float that
+    keeps the limit (:func:`largest_share_within`, the u bisection reaches).  Where the limit does not bind, :func:`least_error`
     (which also splits each sample for least energy) is returned if it holds the
     limit, else the split with the least motor torque (u = 1).  Where even u = 0
     (each motor torque the one nearest zero its bounds allow) breaks the limit,
@@ -518,16 +609,22 @@ def least_error_rms(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     least_motor = _least_error_for_share(p, 0.0)
     if rms(least_motor[1]) > limit:
         return least_motor
-    lo, hi = 0.0, 1.0  # rms(u = lo) <= limit < rms(u = hi)
-    for _ in range(200):  # ends after about 53 halvings, at adjacent floats
-        mid = 0.5 * (lo + hi)
-        if not lo < mid < hi:
-            break
-        if rms(_least_error_for_share(p, mid)[1]) <= limit:
-            lo = mid
-        else:
-            hi = mid
-    return _least_error_for_share(p, lo)
+    b_lo, b_hi = np.where(p.s > 0, p.m_lo, -p.m_hi), np.where(p.s > 0, p.m_hi, -p.m_lo)
+    gap = p.e - np.clip(p.e, b_lo, b_hi)
+    # ρ = (τ_e/τ)² per sample, fixed for u > 0 (where τ = 0 it does not count)
+    te_full = p.em_torque(full[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = np.where(full[1] != 0.0, (te_full / full[1]) ** 2, 0.0)
+
+    def probe(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = _least_error_for_share(p, float(u[0]))[1]
+        return np.array([rms(t)]), t[None, :]
+
+    u = largest_share_within(
+        probe, np.array([float(limit)]), gap, p.t_lo, p.t_hi, rho, full[1][None, :],
+        np.array([True]),
+    )  # fmt: skip
+    return _least_error_for_share(p, float(u[0]))
 
 
 def _sample_energy(p: AllocationProblem, m, t):
