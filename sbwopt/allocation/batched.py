@@ -832,8 +832,13 @@ def _solve_shared(
     todo = [k for k in range(k_all) if out[k] is None]
     ends: dict[int, dict] = {}
 
-    def run(ids: list[int], x0: np.ndarray) -> None:
-        """Every search of ``ids`` to its end, one pass over all of them per step."""
+    def run(ids: list[int], x0: np.ndarray, model_every_pass: bool = False) -> None:
+        """Every search of ``ids`` to its end, one pass over all of them per step.
+
+        Each search's first pass also gives the piece model's root; with
+        ``model_every_pass`` every pass does (the pilot's: one motor, far from
+        its answer, where each piece's root saves passes for little).
+        """
         perm = g.perm
         searches = {
             k: _search(
@@ -871,7 +876,7 @@ def _solve_shared(
                     except StopIteration as stop:
                         ends[k] = stop.value
                     at += 1
-            first = False
+            first = g.piece_model and model_every_pass
 
     if todo:
         # μ scales with the motor's cost coefficient α (the PI of an unbounded motor
@@ -879,7 +884,8 @@ def _solve_shared(
         # its μ scaled by α
         alpha = g.alpha[todo]
         pilot = todo[int(np.argmin(np.abs(np.log(alpha) - np.median(np.log(alpha)))))]
-        run([pilot], np.array([x_hint if x_hint is not None else _model_x(g, pilot, budget)]))
+        x_pilot = x_hint if x_hint is not None else _model_x(g, pilot, budget)
+        run([pilot], np.array([x_pilot]), model_every_pass=True)
         mu_p = ends[pilot]["hi_mu"] if ends[pilot]["hi_sol"] is not None else np.nan
         rest = [k for k in todo if k != pilot]
         if rest:
