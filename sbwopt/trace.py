@@ -18,10 +18,12 @@ import stat
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, overload
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 from ._validation import excerpt
 from .errors import TraceError
@@ -302,6 +304,8 @@ class Trace:
 
     def to_pandas(self) -> pd.DataFrame:
         """The trace as a DataFrame with SI-named columns."""
+        import pandas as pd  # on first use: workers that only allocate never load it
+
         return pd.DataFrame({k: np.asarray(v) for k, v in self.channels().items()})
 
     def save_csv(self, path: str | Path, float_format: str = "%.10g") -> Path:
@@ -647,6 +651,8 @@ class _Table:
         """Columns ``cols`` as floats; a cell that is not a number is an error naming its line."""
         if not self.n:
             return {c: np.empty(0) for c in cols}
+        import pandas as pd  # on first use: workers that only allocate never load it
+
         payload, skip = self.payload()
         text = io.BytesIO(payload)
 

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 from ..design import Design
 from ..metrics import Metrics, compute_metrics
@@ -160,6 +162,8 @@ class AllocationResult:
 
     def to_pandas(self) -> pd.DataFrame:
         """The time series with the ``--timeseries`` columns."""
+        import pandas as pd  # on first use: workers that only allocate never load it
+
         return pd.DataFrame(
             {
                 "time_s": np.asarray(self.trace.time_s),

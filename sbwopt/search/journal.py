@@ -37,14 +37,26 @@ import os
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from ..errors import InputFileError, UsageError
 from ..metrics import METRIC_NAMES
-from .result import TEXT_COLUMNS
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: columns of designs.csv that hold text (ids, status, violations)
+TEXT_COLUMNS = (
+    "design_id",
+    "spring_id",
+    "brake_id",
+    "motor_id",
+    "transmission_id",
+    "status",
+    "violations",
+)
 
 __all__ = [
     "Journal",
@@ -236,6 +248,8 @@ def rows_frame(blocks: Iterable[RowBlock | Sequence[Mapping[str, Any]]]) -> pd.D
     for _, cols in taken:
         names.update(dict.fromkeys(cols))
     n_rows = sum(n for n, _ in taken)
+    import pandas as pd  # here: a worker that only encodes rows never loads it
+
     data: dict[str, pd.Series] = {}
     for name in names:
         parts = [(n, cols.pop(name, None)) for n, cols in taken]

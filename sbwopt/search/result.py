@@ -29,6 +29,7 @@ from .._io import atomic_write_chunks, atomic_write_text
 from .._validation import excerpt
 from ..errors import InputFileError, UsageError
 from ..metrics import METRIC_NAMES
+from .journal import TEXT_COLUMNS  # columns of designs.csv that hold text
 
 if TYPE_CHECKING:
     from ..allocation import AllocationResult
@@ -59,16 +60,6 @@ DESIGN_COLUMNS = (
     "spring_rate_nm_per_rad",
     "feasible",
     "pareto",
-)
-#: columns of designs.csv that hold text (ids, status, violations)
-TEXT_COLUMNS = (
-    "design_id",
-    "spring_id",
-    "brake_id",
-    "motor_id",
-    "transmission_id",
-    "status",
-    "violations",
 )
 #: last columns of designs.csv: how each design's evaluation went
 TAIL_COLUMNS = ("rated", "pi_budget_met", "status", "violations", "design_index")
