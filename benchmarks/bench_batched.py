@@ -19,6 +19,10 @@ Scenarios: ``plain`` (the catalogue as it is: no RMS limits, a reachable
 budget for most motors) and ``hard`` (every other motor with a continuous
 torque of 0.1× its peak and a budget the weakest motors cannot reach).
 
+glibc's malloc is tuned first, as in every worker of the search and in
+``sbwopt pareto`` (:func:`sbwopt.search.executors.tune_malloc`);
+``--untuned-malloc`` measures a library caller's process as it is.
+
     python benchmarks/bench_batched.py
 
 The whole ``sbwopt pareto`` command on the 3,156-design optimal study is

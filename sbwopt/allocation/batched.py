@@ -78,6 +78,7 @@ from .separable import (
     least_error_candidates,
     least_error_rms,
     regime_candidates,
+    residual_rate,
     solve_separable,
     split_candidates,
 )
@@ -586,15 +587,7 @@ class _Motors:
             brake_free = np.zeros(m.shape, bool)
             k = np.zeros(m.shape, int)
             ab = np.zeros(m.shape)
-        wq = wa + q
-        ratio = wa / wq
-        beta = ratio * q
-        with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
-            d = np.where(
-                motor_free,
-                np.where(brake_free, 1.0 / wq + ratio * ratio / (ab + beta), 1.0 / wq),
-                np.where(brake_free, 1.0 / (ab + q), 0.0),
-            )
+        d = residual_rate(motor_free, brake_free, wa, q, ab)
         return d, motor_free, brake_free, k, ab
 
     def _three_regimes(self, q, wa, lo, hi, rows) -> tuple[np.ndarray, np.ndarray]:

@@ -54,6 +54,7 @@ __all__ = [
     "regime_candidates",
     "least_error_candidates",
     "split_candidates",
+    "residual_rate",
     "safe_div",
     "IllinoisBracket",
     "bracketing_step",
@@ -855,16 +856,27 @@ def _pi_log_slope(c: _Prepared, q: float, m: np.ndarray, t: np.ndarray, pi: floa
     else:
         brake_free = np.zeros(p.n, bool)
         ab = np.zeros(p.n)
+    d = residual_rate(motor_free, brake_free, wa, q, ab)
+    return float(-2.0 * q * np.dot(res * res, d) / (p.n * pi))
+
+
+def residual_rate(motor_free, brake_free, wa, q, ab):
+    """−(dρ/dq)/ρ per sample, the term of :func:`_pi_log_slope` (arrays broadcast).
+
+    1/(a_m + q) + β'/(a_b + β) with motor and brake free (β = a_m·q/(a_m + q),
+    β' = (a_m/(a_m + q))²), 1/(a_m + q) with the brake at a knot, 1/(a_b + q)
+    with the motor at a bound, 0 with both; ``wa`` is a_m = w·α, ``ab`` a_b =
+    w·R_b·σ² of the brake's segment.
+    """
     wq = wa + q
     ratio = safe_div(wa, wq, 0.0)
     beta = ratio * q
     with np.errstate(divide="ignore", invalid="ignore"):  # the branches not taken
-        d = np.where(
+        return np.where(
             motor_free,
             np.where(brake_free, 1.0 / wq + ratio * ratio / (ab + beta), 1.0 / wq),
             np.where(brake_free, 1.0 / (ab + q), 0.0),
         )
-    return float(-2.0 * q * np.dot(res * res, d) / (p.n * pi))
 
 
 def solve_separable(
