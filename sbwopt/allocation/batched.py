@@ -182,6 +182,16 @@ class _Motors:
         self.alpha = np.array([float(p.alpha) for p in problems])
         self.t_lo = np.stack([p.t_lo for p in problems])
         self.t_hi = np.stack([p.t_hi for p in problems])
+        self.prepared = False
+
+    def prepare(self) -> None:
+        """The arrays of the passes (:meth:`step`): the samples' order and the
+        candidate segments, built once and only where a search needs a pass (a
+        group whose budgets are all out of reach or met at μ = 0 needs none)."""
+        if self.prepared:
+            return
+        self.prepared = True
+        p0 = self.p0
         self.rss = p0.r_brake * p0.seg_sigma * p0.seg_sigma  # a_b/w per segment
         self.knots = np.unique(np.concatenate([p0.seg_lo, p0.seg_hi, [p0.m_hi]]))
         e, s, w = p0.e[:, None], p0.s[:, None], p0.w[:, None]
@@ -340,6 +350,7 @@ class _Motors:
         ``model``, also the sums of the piece model of PI(μ) through this pass
         (:meth:`piece_roots`).
         """
+        self.prepare()
         q = (mu / self.n)[:, None]
         rows = _rows(idx)
         wa = self.wa[rows]
@@ -872,6 +883,7 @@ def _solve_shared(
             first = g.piece_model and model_every_pass
 
     if todo:
+        g.prepare()
         # μ scales with the motor's cost coefficient α (the PI of an unbounded motor
         # depends on μ/α only): one pilot motor's search, then every other motor from
         # its μ scaled by α
@@ -978,6 +990,7 @@ def solve_group(
         same = [k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref)]
         cand = [k for k in cand if k not in same]
         short: list[int] = []  # where the limit may put the budget out of reach
+        known: dict[int, _Sol] = {}  # their least-error allocations, where solved already
         for k, sol in zip(same, _solve_shared([problems[k] for k in same], x_hint), strict=True):
             p = problems[k]
             limit = p.rms_limit_nm
@@ -995,13 +1008,15 @@ def solve_group(
                 if not _rms(p, sol.tau_m) <= limit:
                     if _direct(p):
                         short.append(k)
+                        known[k] = (sol.m, sol.tau_m)
                     continue
                 if not p.pi_max_nm2 < p.pi(sol.m, sol.tau_m) * (1 - _PI_RTOL):
                     continue
             out[k] = sol
         if short:
             sub = [problems[k] for k in short]
-            for k, p, (m, t) in zip(short, sub, _least_error_rms_shared(sub), strict=True):
+            least = [known.get(k) for k in short]
+            for k, p, (m, t) in zip(short, sub, _least_error_rms_shared(sub, least), strict=True):
                 pi = p.pi(m, t)
                 if p.pi_max_nm2 < pi * (1 - _PI_RTOL):  # out of reach under the limit too
                     out[k] = _solution(p, m, t, np.inf, False, True, 0, pi, p.energy(m, t))
@@ -1014,9 +1029,14 @@ def _direct(p: AllocationProblem) -> bool:
     return train is None or (train.ratio == 1.0 and train.efficiency == 1.0)
 
 
-def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]:
+def _least_error_rms_shared(
+    problems: Sequence[AllocationProblem], least: Sequence[_Sol | None] | None = None
+) -> list[_Sol]:
     """:func:`~sbwopt.allocation.separable.least_error_rms` for problems that share
     e, s and the brake, each with an RMS limit and τ_e = u.
+
+    ``least``: the problems' least-error allocations where the caller has them
+    (computed here where any is missing).
 
     The same steps for every problem at once: the least-error allocation, the
     full share of the brake's shortfall (u = 1), the least motor torque (u = 0),
@@ -1040,7 +1060,11 @@ def _least_error_rms_shared(problems: Sequence[AllocationProblem]) -> list[_Sol]
         return np.sqrt(np.mean(t * t, axis=1))
 
     alpha = np.array([float(p.alpha) for p in problems])
-    m, t = _least_error_rows(p0, t_lo, t_hi, alpha)
+    if least is not None and all(x is not None for x in least):
+        m = np.stack([x[0] for x in least if x is not None])
+        t = np.stack([x[1] for x in least if x is not None])
+    else:
+        m, t = _least_error_rows(p0, t_lo, t_hi, alpha)
     done = rms(t) <= limit
     k = len(problems)
     for u, keep in ((1.0, lambda r: r <= limit), (0.0, lambda r: r > limit)):
