@@ -324,11 +324,6 @@ class _Motors:
         return _least_error_rows(self.p0, self.t_lo[idx], self.t_hi[idx], self.alpha[idx])
 
     # --------------------------------------------------------- in the search's order
-    def pi_p(self, m: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """:meth:`pi` of allocations in the search's order of the samples."""
-        r = self.e_p - self.s_p * m - t
-        return np.mean(r * r, axis=-1)
-
     def energy_p(self, idx: np.ndarray, ib: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`energy` of allocations in the search's order, from their brake currents."""
         per = self.p0.r_brake * ib**2 + self.alpha[idx, None] * t**2
@@ -392,7 +387,7 @@ class _Motors:
                 key[:, a0:a1] += free * (ws + self.one_seg)
                 np.multiply(r[:, a0:a1], np.where(free, den, 1.0), out=c[:, a0:a1])
         if self.n > a1:
-            lo_i, hi_i, valid, a, sig, wrss, wrsa = self.multi
+            lo_i, hi_i, _, a, sig, wrss, wrsa = self.multi  # validity: multi_off
             n_m, width = lo_i.shape
             b = beta[:, a1:, None]
             den = wrss + b
