@@ -657,25 +657,33 @@ def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha) -> _Sol:
         k = np.argmin(f, axis=-1)
         return _take(f, k, m_c), _take(f, k, t_c)
     first, last = ends
-    _, m_c, t_c = least_error_candidates(
+    f_c, m_c, t_c = least_error_candidates(
         p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[:, None, None],
         segments=first[..., None],
     )  # fmt: skip
     m, t = m_c[..., 0], np.broadcast_to(t_c, m_c.shape)[..., 0].copy()
     rows, cols = np.nonzero(last > first)
-    if rows.size:  # the pairs with more candidates, each on its own
+    if rows.size:
+        # the pairs with more candidates: the next segments one at a time, each taken
+        # where it is strictly better (the first least value, as argmin over all)
+        f_b, m_b, t_b = f_c[..., 0][rows, cols], m[rows, cols], t[rows, cols]
         span = last[rows, cols] - first[rows, cols]
-        seg = first[rows, cols][:, None] + np.arange(int(span.max()) + 1)[None, :]
-        seg = np.minimum(seg, last[rows, cols][:, None])  # past the last: repeat it (a tie)
-        f, m_c, t_c = split_candidates(
-            p0.s[cols, None], p0.m_lo[cols, None], p0.m_hi, p0.r_brake,
-            p0.seg_a[seg], p0.seg_sigma[seg], p0.seg_lo[seg], p0.seg_hi[seg],
-            total[rows, cols, None], t_lo[rows, cols, None], t_hi[rows, cols, None],
-            alpha[rows, None],
-        )  # fmt: skip
-        k = np.argmin(f, axis=-1)
-        m[rows, cols] = _take(f, k, m_c)
-        t[rows, cols] = _take(f, k, t_c)
+        on = np.arange(rows.size)
+        for j in range(1, int(span.max()) + 1):
+            if j > 1:
+                on = on[span[on] >= j]
+            r, c = rows[on], cols[on]
+            seg = first[r, c] + j
+            f, m_j, t_j = split_candidates(
+                p0.s[c], p0.m_lo[c], p0.m_hi, p0.r_brake,
+                p0.seg_a[seg], p0.seg_sigma[seg], p0.seg_lo[seg], p0.seg_hi[seg],
+                total[r, c], t_lo[r, c], t_hi[r, c], alpha[r],
+            )  # fmt: skip
+            better = f < f_b[on]
+            at = on[better]
+            f_b[at], m_b[at], t_b[at] = f[better], m_j[better], t_j[better]
+        m[rows, cols] = m_b
+        t[rows, cols] = t_b
     return m, t
 
 

@@ -106,10 +106,19 @@ class SeparableSolution:
 
 def safe_div(num, den, fallback):
     """num/den where den > 0, else ``fallback`` (broadcast)."""
-    out = np.empty(np.broadcast(num, den).shape)
     ok = den > 0
+    if np.all(ok):  # the usual case: one division, no mask to apply
+        q = np.true_divide(num, den)
+        shape = np.broadcast_shapes(np.shape(q), np.shape(fallback))
+        return q if np.shape(q) == shape else np.broadcast_to(q, shape).copy()
+    out = np.empty(np.broadcast(num, den).shape)
     np.divide(num, den, out=out, where=ok)
     return np.where(ok, out, fallback)
+
+
+def clip(x, lo, hi):
+    """``np.clip(x, lo, hi)`` as max then min (the same values, without np.clip's overhead)."""
+    return np.minimum(np.maximum(x, lo), hi)
 
 
 def _col(x):
@@ -451,8 +460,8 @@ def split_candidates(s, m_lo, m_hi, r_brake, a, sig, seg_lo, seg_hi, t, lo, hi, 
     hi_i = np.maximum(hi_i, lo_i)
     den = r_brake * sig * sig + alpha
     m_star = safe_div(alpha * s * t - r_brake * sig * a, den, lo_i)
-    m_c = np.clip(m_star, lo_i, hi_i)
-    t_c = np.clip(t - s * m_c, lo, hi)
+    m_c = clip(m_star, lo_i, hi_i)
+    t_c = clip(t - s * m_c, lo, hi)
     cur = a + sig * m_c
     f = np.where(valid, r_brake * cur * cur + alpha * t_c * t_c, np.inf)
     return f, m_c, t_c
@@ -483,6 +492,12 @@ def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
             np.where(take, sides[1][1], sides[0][1]),
         )
     lo_tot, hi_tot = p.total_bounds()
+    if not (p.t_lo.any() or p.t_hi.any()):
+        # no motor torque (a design without a motor): the brake renders the whole
+        # clipped demand, m = s·T, with nothing to split
+        total = np.clip(p.e, lo_tot, hi_tot)
+        m = np.clip(p.s * total, p.m_lo, p.m_hi) if p.has_brake else np.zeros(p.n)
+        return m, np.zeros(p.n)
     f, m_c, t_c = least_error_candidates(
         p,
         np.clip(p.e, lo_tot, hi_tot)[:, None],

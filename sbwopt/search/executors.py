@@ -44,13 +44,20 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import partial
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
-from .._validation import is_scheduler_address
 from ..errors import SbwoptError, UsageError
-from ..trace import Trace
-from .evaluate import AllocationSpec, evaluate_group
-from .journal import RowBlock, record_line
+
+if TYPE_CHECKING:
+    from ..trace import Trace
+    from .evaluate import AllocationSpec
+    from .journal import RowBlock
+
+# This module imports no more than the standard library and the errors at its
+# top: a spawned worker imports it to find its initializer while the parent
+# waits at the pipe that brings the worker its start-up message, so the
+# evaluation's modules are imported in _init_worker and _rows, where every
+# worker imports them at once.
 
 __all__ = [
     "GroupTask",
@@ -116,6 +123,8 @@ def check_scheduler_address(address: Any, where: str = "scheduler") -> str:
         Otherwise, quoting at most 60 characters of it.
     """
     text = str(address)
+    from .._validation import is_scheduler_address
+
     if not is_scheduler_address(text):
         raise UsageError(
             f"must be a scheduler address tcp://host:port, got {text[:60]!r}",
@@ -170,10 +179,19 @@ class GroupTask:
 
 
 #: what an executor yields per finished group: its key, its rows as columns, its journal line
-GroupOutput = tuple[str, RowBlock, bytes]
+GroupOutput = tuple[str, "RowBlock", bytes]
+
+
+def evaluate_group(*args, **kwargs):
+    """:func:`sbwopt.search.evaluate.evaluate_group` (imported on its first call)."""
+    from .evaluate import evaluate_group as evaluate
+
+    return evaluate(*args, **kwargs)
 
 
 def _rows(task: GroupTask, traces, weights, spec, progress=None) -> GroupOutput:
+    from .journal import RowBlock, record_line
+
     evals = evaluate_group(
         task.spring, task.brake, task.motors, task.indices, traces, weights, spec, progress
     )
@@ -226,12 +244,21 @@ def _die_with_parent(parent_pid: int) -> None:
     ).start()
 
 
-def _init_worker(parent_pid, traces, weights, spec) -> None:
+def _init_worker(parent_pid: int, state: bytes) -> None:
+    """Set a worker up; ``state`` is the pickled (traces, weights, spec).
+
+    A spawned worker reads its start-up message (this initializer and its
+    arguments) from a pipe, and the parent waits at that pipe until the whole
+    message is read.  Were the state unpickled with the message, the worker
+    would import the evaluation's modules while the parent waited, and the
+    workers would start one after the other; unpickled here, they import them
+    at the same time.
+    """
     global _STATE
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     tune_malloc()
-    _STATE = (traces, weights, spec)
+    _STATE = pickle.loads(state)  # imports the evaluation's modules
 
 
 def _work(task: GroupTask):
@@ -253,7 +280,7 @@ class LocalExecutor:
             max_workers=workers,
             mp_context=ctx,
             initializer=_init_worker,
-            initargs=(os.getpid(), list(traces), list(weights), spec),
+            initargs=(os.getpid(), pickle.dumps((list(traces), list(weights), spec))),
         )
 
     def run(self, tasks: Iterable[GroupTask], progress=None) -> Iterator[GroupOutput]:
