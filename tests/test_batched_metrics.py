@@ -153,6 +153,8 @@ def _rows_equal_results(designs, tr, budget, hint=None) -> GroupRows:
             continue
         want = np.array([r.metrics[k] for k in METRIC_NAMES])
         np.testing.assert_allclose(rows.values[j], want, rtol=RTOL, atol=0.0)
+        zero = want == 0.0  # a zero keeps its sign (a CSV would print -0 otherwise)
+        np.testing.assert_array_equal(np.signbit(rows.values[j][zero]), np.signbit(want[zero]))
         assert rows.status[j] == r.status
         assert bool(rows.pi_budget_met[j]) is r.pi_budget_met
         assert bool(rows.feasible[j]) is r.feasible
@@ -239,6 +241,23 @@ def test_rows_of_broken_ratings_and_empty_bounds():
         "transmission c2: output torque 0.500 N·m at t = 0.01 s exceeds its 0.1 N·m maximum"
     )
     assert text[1].startswith("motor f: back-EMF at ")
+
+
+def test_rows_of_motors_without_a_brake_have_positive_zeros(simple_parts):
+    """Motor-only designs: every brake metric is 0.0 (not −0.0), as the results'."""
+    spring, _, motor = simple_parts
+    n = 60
+    t = np.arange(n) * 0.01
+    omega = 2.0 * np.sin(2 * np.pi * t)
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, np.sin(2 * np.pi * t), dt=0.01)
+    designs = [Design(spring=spring, motor=motor), Design(motor=motor)]
+    rows = _rows_equal_results(designs, tr, 1e-3)
+    assert rows.covered.all()
+    for name in ("peak_brake_torque_nm", "peak_brake_current_a", "brake_energy_j"):
+        col = rows.values[:, METRIC_NAMES.index(name)]
+        assert (col == 0.0).all() and not np.signbit(col).any(), name
+    spring_col = rows.values[:, METRIC_NAMES.index("peak_spring_torque_nm")]
+    assert spring_col[0] > 0.0 and spring_col[1] == 0.0 and not np.signbit(spring_col[1])
 
 
 def test_rows_of_an_overflowing_demand_are_non_finite(simple_parts):

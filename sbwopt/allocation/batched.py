@@ -63,7 +63,7 @@ import numpy as np
 
 from ..components import Motor
 from ..design import Design
-from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
+from ..metrics import METRIC_NAMES, ON_CURRENT_A
 from ..trace import Trace
 from .drivetrain import Drivetrain, design_backlash_deg
 from .problem import AllocationProblem
@@ -846,12 +846,10 @@ def _solve_shared(
         ``model_every_pass`` every pass does (the pilot's: one motor, far from
         its answer, where each piece's root saves passes for little).
         """
-        perm = g.perm
+        m0_p, t0_p = m0[g.perm], np.take(t0[ids], g.perm, axis=1)  # in the search's order
         searches = {
-            k: _search(
-                budget, float(pi_min[k]), float(pi0[k]), (m0[perm], t0[k, perm], g.i_lo), float(x)
-            )
-            for k, x in zip(ids, x0, strict=True)
+            k: _search(budget, float(pi_min[k]), float(pi0[k]), (m0_p, t0_p[j], g.i_lo), float(x))
+            for j, (k, x) in enumerate(zip(ids, x0, strict=True))
         }
         pending = {k: next(gen) for k, gen in searches.items()}
         first = g.piece_model  # each search's first pass also gives the piece model's root
@@ -1529,9 +1527,25 @@ def _trapezoid_rows(y: np.ndarray, dt_s: float) -> np.ndarray:
     return np.asarray(dt_s * (y.sum(axis=-1) - 0.5 * (y[..., 0] + y[..., -1])))
 
 
-def _peak_rows(y: np.ndarray, k: int) -> np.ndarray:
-    """max |y| per row, broadcast to k rows."""
-    return np.broadcast_to(np.max(np.abs(y), axis=-1), (k,))
+def _abs_peak(y: np.ndarray) -> np.ndarray:
+    """max |y| per row (0 for rows of no samples), without an array of |y|.
+
+    ``+ 0.0`` turns the −0.0 that ``maximum`` may return for a row of zeros into 0.0,
+    as ``abs`` gives.
+    """
+    if y.shape[-1] == 0:
+        return np.zeros(y.shape[:-1])
+    return np.maximum(y.max(axis=-1), -y.min(axis=-1)) + 0.0
+
+
+def _row_dots(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Σ a·b per row, without an array of the products."""
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _count_beyond(y: np.ndarray, limit: float) -> np.ndarray:
+    """How many samples per row have |y| > ``limit`` (> 0)."""
+    return np.count_nonzero(y > limit, axis=-1) + np.count_nonzero(y < -limit, axis=-1)
 
 
 @np.errstate(over="ignore", invalid="ignore", divide="ignore")  # the caller checks finiteness
@@ -1609,50 +1623,47 @@ def _metric_rows(
             if t.motor_passive_nm.any():
                 tau_m[j] = u[j] + t.motor_passive_nm
     speed = ratio[:, None] * omega[None, :] if geared else omega[None, :]  # N·ω
-    # compute_metrics
+    # compute_metrics, with as few (designs × samples) arrays as the sums allow: a
+    # peak of a power is R·(peak current)², and a peak current the peak torque over
+    # K_t, the same floats as the peaks of those arrays (rounding is monotone)
     sbw = tau_s + tau_b + tau_m
     err = np.asarray(trace.torque_nm, float)[None, :] - sbw
-    p_b = r_b[:, None] * i_b**2
-    p_m = r_m[:, None] * i_m**2
-    e_b = _trapezoid_rows(p_b, dt)
+    peak_e = _abs_peak(tau_e)
+    peak_m = peak_e if tau_e is tau_m else _abs_peak(tau_m)
+    peak_im = peak_e / kt
+    peak_ib = _abs_peak(i_b)
+    sq_m = _row_dots(tau_m, tau_m)
+    rms_m = np.sqrt(sq_m / n)
+    # the copper powers R·i², the motor's also in its supply power R·i² − K_e·N·ω·i
+    p_m = i_m * i_m
+    p_m *= r_m[:, None]
     e_m = _trapezoid_rows(p_m, dt)
-    supply = supply_energy_j(
-        i_m,
-        r_m,
-        dt,
-        back_emf_v_s_per_rad=ke_supply,
-        speed_rad_s=speed,
-        drive_efficiency=eta_m,
-        standby_power_w=standby_m,
-    ) + supply_energy_j(
-        i_b,
-        r_b,
-        dt,
-        drive_efficiency=eta_b,
-        standby_power_w=standby_b,
-    )
-    abs_m = np.abs(tau_m)
-    abs_e = abs_m if tau_e is tau_m else np.abs(tau_e)
-    abs_ib = np.abs(i_b)
-    abs_im = np.abs(i_m)
-    rms_m = np.sqrt(np.mean(tau_m**2, axis=-1))
+    drawn = ke_supply[:, None] * speed
+    drawn *= i_m
+    np.subtract(p_m, drawn, out=drawn)
+    np.maximum(drawn, 0.0, out=drawn)
+    duration = dt * max(n - 1, 0)
+    supply_m = _trapezoid_rows(drawn, dt) / eta_m + standby_m * duration
+    # the brake's supply power is its copper power (a coil returns none)
+    e_b = r_b * _trapezoid_rows(i_b * i_b, dt)
+    supply_b = e_b / eta_b + standby_b * duration
     cols = {
-        "pi_nm2": np.mean(err**2, axis=-1),
+        "pi_nm2": _row_dots(err, err) / n,
         "energy_j": e_m + e_b,
-        "supply_energy_j": supply,
+        "supply_energy_j": supply_m + supply_b,
         "motor_energy_j": e_m,
         "brake_energy_j": e_b,
-        "peak_spring_torque_nm": _peak_rows(tau_s, k),
-        "peak_brake_torque_nm": _peak_rows(tau_b, k),
-        "peak_motor_torque_nm": np.max(abs_m, axis=-1),
-        "peak_sbw_torque_nm": _peak_rows(sbw, k),
-        "peak_brake_current_a": np.max(abs_ib, axis=-1),
-        "peak_motor_current_a": np.max(abs_im, axis=-1),
-        "peak_brake_power_w": np.max(p_b, axis=-1),
-        "peak_motor_power_w": np.max(p_m, axis=-1),
+        "peak_spring_torque_nm": np.broadcast_to(_abs_peak(tau_s), (k,)),
+        "peak_brake_torque_nm": np.broadcast_to(_abs_peak(tau_b), (k,)),
+        "peak_motor_torque_nm": peak_m,
+        "peak_sbw_torque_nm": np.broadcast_to(_abs_peak(sbw), (k,)),
+        "peak_brake_current_a": peak_ib,
+        "peak_motor_current_a": peak_im,
+        "peak_brake_power_w": r_b * (peak_ib * peak_ib),
+        "peak_motor_power_w": r_m * (peak_im * peak_im),
         "rms_motor_torque_nm": rms_m,
-        "brake_on_pct": 100.0 * np.count_nonzero(abs_ib > ON_CURRENT_A, axis=-1) / n,
-        "motor_on_pct": 100.0 * np.count_nonzero(abs_im > ON_CURRENT_A, axis=-1) / n,
+        "brake_on_pct": 100.0 * _count_beyond(i_b, ON_CURRENT_A) / n,
+        "motor_on_pct": 100.0 * _count_beyond(i_m, ON_CURRENT_A) / n,
         "cost_usd": cost,
         "mass_kg": mass,
         "backlash_deg": backlash,
@@ -1662,12 +1673,12 @@ def _metric_rows(
     # voltage |R·i − K_e·N·ω|, the stage's output limits on u + p_M, the brake's current
     # (a check against no rating, inf, cannot fail: only the rated motors are checked)
     peak_nm, cont_nm, volt_v = motor_limits(motors)
-    bad = exceeds(np.max(abs_e, axis=-1), peak_nm)
+    bad = exceeds(peak_e, peak_nm)
     if tau_e is tau_m:
         bad |= exceeds(rms_m, cont_nm)
     else:
         rated = np.flatnonzero(np.isfinite(cont_nm))
-        rms_e = np.sqrt(np.mean(tau_e[rated] * tau_e[rated], axis=-1))
+        rms_e = np.sqrt(_row_dots(tau_e[rated], tau_e[rated]) / n)
         bad[rated] |= exceeds(rms_e, cont_nm[rated])
     rated = np.flatnonzero(np.isfinite(volt_v))
     if rated.size:
@@ -1675,10 +1686,10 @@ def _metric_rows(
             r_m[rated, None] * i_m[rated]
             - ke[rated, None] * np.broadcast_to(speed, i_m.shape)[rated]
         )
-        bad[rated] |= exceeds(np.max(np.abs(volts), axis=-1), volt_v[rated])
-    bad |= exceeds(cols["peak_motor_torque_nm"], top)
+        bad[rated] |= exceeds(_abs_peak(volts), volt_v[rated])
+    bad |= exceeds(peak_m, top)
     bad |= exceeds(rms_m, top_rms)  # the RMS of u + p_M
-    bad |= has_brake & exceeds(cols["peak_brake_current_a"], i_max)
+    bad |= has_brake & exceeds(peak_ib, i_max)
     sentences = {
         int(j): rating_violations(
             designs[j], trace, tau_m[j], i_m[j], i_b[j], em_torque_nm=tau_e[j]
