@@ -8,6 +8,7 @@ ranges of the thesis's and the real-parts catalogue's parts (benchmark data, not
 
     python benchmarks/bench_search.py                      # the targets: ~3,000 designs
     python benchmarks/bench_search.py --scaling            # 10^3 .. 10^5 designs, heuristic
+    python benchmarks/bench_search.py --per-design         # evaluation per design, in-process
 
 Each time is the median of ``--repeat`` runs of the command in a fresh output
 folder, outputs and report included, with the command's own choice of workers
@@ -20,6 +21,7 @@ power law.
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import subprocess
 import sys
@@ -101,6 +103,24 @@ def setup(folder: Path, n_springs: int, n_brakes: int, n_motors: int, strategy: 
     return study
 
 
+def run_command(study: Path, out: Path, workers: int | None) -> tuple[float, float, str]:
+    """One ``sbwopt pareto`` run into ``out``: its wall time, the evaluation's time
+    (``summary.json`` ``timings_s.evaluation``, s) and the command's result line."""
+    flags = [] if workers is None else ["--workers", str(workers)]
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "sbwopt", "pareto", str(study), "--out", str(out), *flags],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    wall = time.perf_counter() - t0
+    lines = proc.stdout.splitlines()
+    line = next((x for x in lines if " evaluated, " in x), lines[0] if lines else "")
+    evaluation = json.loads((out / "summary.json").read_text())["timings_s"]["evaluation"]
+    return wall, float(evaluation), line
+
+
 def time_command(study: Path, repeat: int, workers: int | None) -> tuple[float, str]:
     """Median wall time of ``sbwopt pareto`` in fresh output folders, and its result line.
 
@@ -108,20 +128,29 @@ def time_command(study: Path, repeat: int, workers: int | None) -> tuple[float, 
     small heuristic study in-process.
     """
     times, line = [], ""
-    flags = [] if workers is None else ["--workers", str(workers)]
     for k in range(repeat):
-        out = study.parent / f"out-{study.stem}-{k}"
-        t0 = time.perf_counter()
-        proc = subprocess.run(
-            [sys.executable, "-m", "sbwopt", "pareto", str(study), "--out", str(out), *flags],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        times.append(time.perf_counter() - t0)
-        lines = proc.stdout.splitlines()
-        line = next((x for x in lines if " evaluated, " in x), lines[0] if lines else "")
+        wall, _, line = run_command(study, study.parent / f"out-{study.stem}-{k}", workers)
+        times.append(wall)
     return statistics.median(times), line
+
+
+def per_design(folder: Path, repeat: int) -> None:
+    """The evaluation's time per design-trace, heuristic against optimal, in-process.
+
+    Both studies run with ``--workers 1``, interleaved, ``repeat`` times each; the
+    time is the search's own ``timings_s.evaluation`` (no start-up, reading or report).
+    """
+    studies = {s: setup(folder, 10, 6, 40, s) for s in ("heuristic", "optimal")}
+    evals: dict[str, list[float]] = {s: [] for s in studies}
+    for k in range(repeat):
+        for s, study in studies.items():
+            evals[s].append(run_command(study, folder / f"out-per-{s}-{k}", 1)[1])
+    n = 3156 * 4
+    med = {s: statistics.median(v) for s, v in evals.items()}
+    print("| strategy | evaluation, in-process (s, median) | ms per design-trace | × heuristic |")
+    print("|---|---|---|---|")
+    for s, t in med.items():
+        print(f"| {s} | {t:.3f} | {1e3 * t / n:.4f} | {t / med['heuristic']:.2f} |")
 
 
 def main() -> None:
@@ -136,9 +165,17 @@ def main() -> None:
     )
     ap.add_argument("--scaling", action="store_true", help="10^3..10^5 designs, heuristic")
     ap.add_argument("--strategies", nargs="+", default=["heuristic", "optimal"])
+    ap.add_argument(
+        "--per-design",
+        action="store_true",
+        help="the evaluation's time per design-trace, heuristic against optimal, in-process",
+    )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
+        if args.per_design:
+            per_design(folder, args.repeat)
+            return
         if args.scaling:
             sizes = [(10, 6, 13), (10, 6, 40), (10, 6, 129), (20, 12, 110), (30, 16, 200)]
             print("| springs | brakes | motors | designs | heuristic (s) | s per 1,000 designs |")

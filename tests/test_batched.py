@@ -104,8 +104,8 @@ def test_group_build_equals_the_problem_build(simple_parts):
 @st.composite
 def groups(draw):
     """A random trace, brake (with drag; a convex or non-convex map), spring and 2–6
-    motors, some limited in RMS or voltage, some behind a lossy stage or a lossless gear,
-    and a budget from reachable to out of reach."""
+    motors, some limited in RMS or voltage, some with a rotor inertia, some behind a
+    lossy stage or a lossless gear, and a budget from reachable to out of reach."""
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
     n = draw(st.integers(20, 300))
@@ -142,6 +142,8 @@ def groups(draw):
         peak = float(rng.uniform(0.2, 4.0))
         cont = float(rng.uniform(0.05, 1.0) * peak) if rng.random() < 0.4 else None
         volt = float(rng.uniform(2.0, 24.0)) if rng.random() < 0.5 else None
+        # a rotor inertia gives the motor a demand of its own (e + J·α)
+        inertia = float(rng.uniform(1e-5, 2e-3)) if rng.random() < 0.4 else None
         motors.append(
             Motor(
                 id=f"m{i}",
@@ -150,6 +152,7 @@ def groups(draw):
                 resistance_ohm=float(rng.uniform(0.05, 1.5)),
                 continuous_torque_nm=cont,
                 voltage_v=volt,
+                rotor_inertia_kg_m2=inertia,
                 mass_kg=1.0,
                 cost_usd=10.0,
             )
@@ -195,8 +198,8 @@ def test_group_equals_each_design_alone(case):
 
 
 def test_solve_group_leaves_what_it_does_not_cover(simple_parts):
-    """No motor, a lossy stage, and a motor with rotor inertia (its own demand) alone are
-    not solved together with the others (None, or a class of their own)."""
+    """No motor and a lossy stage are left to allocate_optimal (None); a motor with rotor
+    inertia (a demand of its own) is solved with the others, as it is alone."""
     spring, brake, motor = simple_parts
     rng = np.random.default_rng(5)
     n = 40
@@ -296,17 +299,28 @@ def _four_motor_group(simple_parts, brake_model):
     return spring, brake, motors, tr
 
 
+@pytest.mark.parametrize("inertia", [False, True])
 @pytest.mark.parametrize("brake_model", ["linear", "saturating"])
-def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
+def test_group_pass_equals_each_design_alone(simple_parts, brake_model, inertia):
     """One batched pass against separable.solve_for_multiplier design by design, at
     multipliers where some motors saturate: the same minimisers, the PI and energy of
-    each (from the pass's brake currents) equal p.pi and p.energy."""
+    each (from the pass's brake currents) equal p.pi and p.energy.  With ``inertia``
+    the motors' rotor inertias differ, so each has a demand of its own (a row each
+    in the pass's arrays)."""
     from sbwopt.allocation.batched import _Motors
     from sbwopt.allocation.separable import solve_for_multiplier
 
     spring, brake, motors, tr = _four_motor_group(simple_parts, brake_model)
+    if inertia:
+        motors = [
+            m.model_copy(update={"rotor_inertia_kg_m2": j})
+            for m, j in zip(motors, [0.0, 2e-3, 5e-3, 1e-2], strict=True)
+        ]
     problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
     g = _Motors(problems)
+    assert g.per_motor is inertia
+    if inertia:  # the demands differ by J·α, α the handwheel's acceleration
+        assert not np.array_equal(problems[0].e, problems[3].e)
     idx = np.arange(len(motors))
     for mu in (0.05, 2.0, 300.0):
         got = g.step(idx, np.full(len(motors), mu))
@@ -322,7 +336,7 @@ def test_group_pass_equals_each_design_alone(simple_parts, brake_model):
             assert got.pi[j] == pytest.approx(p.pi(m, t), rel=1e-12)
             e_pass = g.energy_p(idx[j : j + 1], got.ib[j : j + 1], got.t[j : j + 1])[0]
             assert e_pass == pytest.approx(p.energy(m, t), rel=1e-12)
-        if mu == 300.0:  # every kind of the three-regime pairs is exercised
+        if mu == 300.0 and not inertia:  # every kind of the three-regime pairs is exercised
             want = [True, False, True] if brake_model == "saturating" else [True, True, False]
             assert list(kinds > 0) == want
 

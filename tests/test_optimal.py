@@ -74,9 +74,9 @@ def test_loose_budget_needs_no_current(simple_parts):
     assert r.info["budget_active"] is False
 
 
-def test_drag_brake_bounds(simple_parts):
-    _, _, motor = simple_parts
-    drag = MRBrake(
+def _drag_brake() -> MRBrake:
+    """A linear 2 N·m/A brake with 0.2 N·m of drag (10 Ω, 1 A)."""
+    return MRBrake(
         id="d",
         coil_resistance_ohm=10.0,
         max_current_a=1.0,
@@ -84,12 +84,41 @@ def test_drag_brake_bounds(simple_parts):
         mass_kg=1.0,
         cost_usd=1.0,
     )
+
+
+def test_drag_brake_bounds(simple_parts):
+    _, _, motor = simple_parts
+    drag = _drag_brake()
     tr = make_trace([0, 0, 0, 0], [1.0, -1.0, 0.0, 1.0], [0.0, 1.0, 0.1, 0.0])
     r = allocate_optimal(Design(brake=drag, motor=motor), tr, pi_max_nm2=0.0)
     # moving: the brake drags 0.2 N·m against ω; at rest it holds 0.1 N·m without current
     np.testing.assert_allclose(r.brake_torque_nm, [0.2, -0.2, 0.1, 0.2], atol=1e-12)
     np.testing.assert_allclose(r.brake_current_a, 0.0, atol=1e-12)
     np.testing.assert_allclose(r.sbw_torque_nm, tr.torque_nm, atol=1e-12)
+
+
+def test_at_rest_the_brake_holds_within_its_drag_for_free(simple_parts):
+    """μ → 0+: of the allocations without current, the one of least error.  Moving,
+    the brake drags 0.2 N·m (errors 0.2); at rest it holds 0.1 N·m exactly and 0.2 of
+    a 0.5 N·m demand without current, and the motor stays off: PI = (0.04 + 0 + 0.09 +
+    0.04)/4 = 0.0425 at zero energy, within a 0.05 budget (with the brake released at
+    rest the PI would be 0.085, above it).  The batched path gives the same."""
+    from sbwopt.allocation.batched import allocate_optimal_group
+
+    _, _, motor = simple_parts
+    drag = _drag_brake()
+    tr = make_trace([0, 0, 0, 0], [1.0, 0.0, 0.0, 1.0], [0.0, 0.1, 0.5, 0.0])
+    design = Design(brake=drag, motor=motor)
+    alone = allocate_optimal(design, tr, pi_max_nm2=0.05)
+    (group,) = allocate_optimal_group([design], tr, 0.05)
+    for r in (alone, group):
+        assert r is not None and r.pi_budget_met and r.status == "optimal"
+        np.testing.assert_allclose(r.brake_torque_nm, [0.2, 0.1, 0.2, 0.2], atol=1e-15)
+        np.testing.assert_allclose(r.motor_torque_nm, 0.0, atol=0.0)
+        np.testing.assert_allclose(r.brake_current_a, 0.0, atol=1e-15)
+        assert r.metrics.energy_j == pytest.approx(0.0, abs=1e-15)
+        assert r.metrics.pi_nm2 == pytest.approx(0.0425, rel=1e-12)
+        assert r.info["pi_multiplier"] == 0.0
 
 
 def test_rms_limit_out_of_reach_gives_the_exact_least_error():

@@ -1,9 +1,10 @@
 """The separable fast path for many motors at once: designs that share a spring and a brake.
 
 The designs of a search group differ only in their motor, so on one trace their
-allocation problems share the demand after the spring e, the brake signs s,
-the energy weights w, the brake's drag and its map's segments; only the
-motor's cost coefficient α and its torque bounds differ.  :func:`build_group`
+allocation problems share the brake signs s, the energy weights w, the brake's
+drag and its map's segments, and usually the demand after the spring e; the
+motor's cost coefficient α and its torque bounds differ (and e, by J·α, for a
+motor with a rotor inertia).  :func:`build_group`
 builds the shared part once; :func:`solve_group` solves such problems
 together: every pass of the per-sample closed forms of
 :mod:`sbwopt.allocation.separable` is one array over motors × samples ×
@@ -38,9 +39,10 @@ Covered: motors that drive the handwheel directly or behind a stage of
 solution keeps (as :func:`~sbwopt.allocation.separable.solve_separable_rms`
 takes it), or with one under which the budget is out of reach (the least
 error under the limit, :func:`~sbwopt.allocation.separable.least_error_rms`,
-bisected for all motors at once where τ_e = u).  Problems that do not share
-their arrays (a motor with rotor inertia changes e) are solved in classes of
-their own.  Left to :func:`~sbwopt.allocation.optimal.allocate_optimal` design
+bisected for all motors at once where τ_e = u).  A motor's rotor inertia
+gives it a demand of its own (e plus its J·α): the arrays then carry one
+demand row per motor, and the samples' kinds are those of the largest s·e
+over the motors.  Left to :func:`~sbwopt.allocation.optimal.allocate_optimal` design
 by design: a lossy stage, an RMS limit that binds while the budget stays
 within reach (the RMS multiplier's search), an output RMS limit, a design
 without a motor.  A motor whose PI jumps across the budget (a duality gap to
@@ -81,6 +83,7 @@ from .separable import (
     residual_rate,
     solve_separable,
     split_candidates,
+    zero_current_allocation,
 )
 
 __all__ = [
@@ -140,8 +143,10 @@ def _rows(idx: np.ndarray) -> np.ndarray | slice:
     return idx
 
 
-def _shares_arrays(p: AllocationProblem, ref: AllocationProblem) -> bool:
-    """Whether ``p`` has the demand, signs, weights and brake of ``ref``."""
+def _shares_arrays(p: AllocationProblem, ref: AllocationProblem, demand: bool = True) -> bool:
+    """Whether ``p`` has the demand (unless ``demand`` is False), signs, weights and
+    brake of ``ref``."""
+    keys = ("e", "s", "w", "m_lo", "seg_lo", "seg_hi", "seg_a", "seg_sigma")
     return (
         p.n == ref.n
         and p.pi_max_nm2 == ref.pi_max_nm2
@@ -150,7 +155,7 @@ def _shares_arrays(p: AllocationProblem, ref: AllocationProblem) -> bool:
         and p.has_brake == ref.has_brake
         and all(
             getattr(p, k) is getattr(ref, k) or np.array_equal(getattr(p, k), getattr(ref, k))
-            for k in ("e", "s", "w", "m_lo", "seg_lo", "seg_hi", "seg_a", "seg_sigma")
+            for k in (keys if demand else keys[1:])
         )
     )
 
@@ -182,7 +187,20 @@ class _Motors:
         self.alpha = np.array([float(p.alpha) for p in problems])
         self.t_lo = np.stack([p.t_lo for p in problems])
         self.t_hi = np.stack([p.t_hi for p in problems])
+        # the demand e: one row shared by every motor, or one per motor (a motor's
+        # rotor inertia adds its own J·α); ``rows_e`` picks a pass's rows of it
+        same = all(p.e is p0.e or np.array_equal(p.e, p0.e) for p in problems[1:])
+        self.per_motor = not same
+        self.e_all = np.stack([p.e for p in problems]) if self.per_motor else p0.e[None, :]
         self.prepared = False
+
+    def rows_e(self, rows) -> np.ndarray | slice:
+        """The rows of the demand arrays for motors ``rows`` (all of one shared row)."""
+        return rows if self.per_motor else slice(None)
+
+    def e_of(self, idx) -> np.ndarray:
+        """The demand of motors ``idx`` in the samples' order, (motors or 1) × samples."""
+        return self.e_all[self.rows_e(idx)]
 
     def prepare(self) -> None:
         """The arrays of the passes (:meth:`step`): the samples' order and the
@@ -194,20 +212,23 @@ class _Motors:
         p0 = self.p0
         self.rss = p0.r_brake * p0.seg_sigma * p0.seg_sigma  # a_b/w per segment
         self.knots = np.unique(np.concatenate([p0.seg_lo, p0.seg_hi, [p0.m_hi]]))
-        e, s, w = p0.e[:, None], p0.s[:, None], p0.w[:, None]
+        s, w = p0.s[:, None], p0.w[:, None]
         a, sig = p0.seg_a[None, :], p0.seg_sigma[None, :]
         lo_i = np.maximum(p0.seg_lo[None, :], p0.m_lo[:, None])
         hi_i = np.broadcast_to(np.minimum(p0.seg_hi[None, :], p0.m_hi), lo_i.shape)
         valid = lo_i <= hi_i
         wr = w * p0.r_brake
         wrss, wrsa = wr * sig * sig, wr * sig * a
-        perm, n_off, n_one, keep = self._pack(e[:, 0], s[:, 0], lo_i, hi_i, valid)
+        # the largest s·e over the motors decides a sample's kind for all of them
+        se_top = np.max(p0.s * self.e_all, axis=0)
+        perm, n_off, n_one, keep = self._pack(se_top, lo_i, hi_i, valid)
         self.perm, self.inv = perm, np.argsort(perm)
         self.n_off, self.n_one = n_off, n_one
-        # every per-sample array in the search's order
+        # every per-sample array in the search's order; the demand's rows as e_all's
         shape = lo_i.shape
-        self.e, self.s, self.w, self.wr = e[perm], s[perm], w[perm], wr[perm]
-        self.se = self.s * self.e
+        self.s, self.w, self.wr = s[perm], w[perm], wr[perm]
+        self.e_p = np.take(self.e_all, perm, axis=1)
+        self.se_p = self.e_p * p0.s[perm]
         self.m_lo = p0.m_lo[perm]
         self.a, self.sig = np.broadcast_to(a, shape)[perm], np.broadcast_to(sig, shape)[perm]
         self.lo_i, self.hi_i, self.valid = (
@@ -217,7 +238,7 @@ class _Motors:
         )
         self.wrss = np.broadcast_to(wrss, shape)[perm]
         self.wrsa = np.broadcast_to(wrsa, shape)[perm]
-        self.e_p, self.s_p, self.w_p = p0.e[perm], p0.s[perm], p0.w[perm]
+        self.s_p, self.w_p = p0.s[perm], p0.w[perm]
         # np.take keeps rows contiguous (x[:, perm] would give a column-major array)
         self.t_lo_p = np.take(self.t_lo, perm, axis=1)
         self.t_hi_p = np.take(self.t_hi, perm, axis=1)
@@ -225,9 +246,8 @@ class _Motors:
         self.wa = self.w_p[None, :] * self.alpha[:, None]
         # the brake at its drag: r = e − s·m_lo
         off = slice(0, n_off)
-        self.r_off = self.e[off, 0] - self.s[off, 0] * self.m_lo[off]
+        self.r_off = self.e_p[:, off] - self.s_p[off] * self.m_lo[off]
         self.i_off = p0.brake_current(self.m_lo[off])
-        self.i_lo = p0.brake_current(self.m_lo)  # the brake's current at μ = 0
         # one candidate segment: its column
         one = slice(n_off, n_off + n_one)
         col = np.argmax(keep[perm][one], axis=1)
@@ -256,7 +276,7 @@ class _Motors:
         self.multi_seg = order
         self.piece_model = self.w_vals.size <= 4
 
-    def _pack(self, e, s, lo_i, hi_i, valid) -> tuple[np.ndarray, int, int, np.ndarray]:
+    def _pack(self, se_top, lo_i, hi_i, valid) -> tuple[np.ndarray, int, int, np.ndarray]:
         """The search's order of the samples and the segments that can hold their minimiser.
 
         With the motor unbounded a sample's value is wr·G(m)² + β·(s·e − m)²,
@@ -267,7 +287,10 @@ class _Motors:
         point where the next one starts is left out, which can only change
         which of two equal values is taken); where s·e <= m_lo the
         minimiser is m_lo itself (the brake at its drag).  Elsewhere every
-        segment is a candidate.
+        segment is a candidate.  ``se_top`` is the largest s·e over the motors
+        per sample: a segment that may hold any motor's minimiser is kept, and a
+        sample is at the drag only where it is for every motor (the other kinds
+        are exact for any sample; they only cost more).
 
         Returns
         -------
@@ -283,7 +306,7 @@ class _Motors:
         every = np.arange(self.n)
         if not (np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)):
             return every, 0, 0, valid  # a map that falls somewhere: every segment stays
-        m_top = np.maximum(p0.m_lo, s * e)
+        m_top = np.maximum(p0.m_lo, se_top)
         keep = valid & (p0.seg_lo[None, :] <= m_top[:, None])
         # a segment cut to one point (the standstill segment [0, drag] while the wheel
         # turns) that starts the next candidate too adds nothing but a tie
@@ -294,15 +317,15 @@ class _Motors:
         count = keep.sum(axis=1)
         if not count.all():
             return every, 0, 0, valid
-        off = s * e <= p0.m_lo
+        off = se_top <= p0.m_lo
         one = ~off & (count == 1)
         perm = np.concatenate([every[off], every[one], every[~off & ~one]])
         return perm, int(off.sum()), int(one.sum()), keep
 
     # ------------------------------------------------------ in the samples' order
-    def pi(self, m: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """PI per motor of (motors × samples) allocations, (N·m)²."""
-        r = self.p0.e - self.p0.s * m - t
+    def pi(self, m: np.ndarray, t: np.ndarray, idx=slice(None)) -> np.ndarray:
+        """PI per motor of (motors ``idx`` × samples) allocations, (N·m)²."""
+        r = self.e_of(idx) - self.p0.s * m - t
         return np.mean(r * r, axis=-1)
 
     def energy(self, idx: np.ndarray, m: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -316,12 +339,15 @@ class _Motors:
         p0 = self.p0
         b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
         b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
-        gap = p0.e - np.clip(p0.e, b_lo + self.t_lo, b_hi + self.t_hi)
+        e = self.e_all
+        gap = e - np.clip(e, b_lo + self.t_lo, b_hi + self.t_hi)
         return np.mean(gap * gap, axis=1)
 
     def least_error(self, idx: np.ndarray) -> _Sol:
         """:func:`~sbwopt.allocation.separable.least_error` for motors ``idx`` at once."""
-        return _least_error_rows(self.p0, self.t_lo[idx], self.t_hi[idx], self.alpha[idx])
+        return _least_error_rows(
+            self.p0, self.t_lo[idx], self.t_hi[idx], self.alpha[idx], self.e_of(idx)
+        )
 
     # --------------------------------------------------------- in the search's order
     def energy_p(self, idx: np.ndarray, ib: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -349,6 +375,8 @@ class _Motors:
         q = (mu / self.n)[:, None]
         rows = _rows(idx)
         wa = self.wa[rows]
+        er = self.rows_e(rows)
+        e_p, se_p, r_off = self.e_p[er], self.se_p[er], self.r_off[er]
         inv = 1.0 / (wa + q)
         kappa = q * inv  # q/(w·α + q)
         ratio = wa * inv  # 1 − κ
@@ -363,20 +391,20 @@ class _Motors:
         c = np.empty(shape) if model else None
         ws = self.w_vals.size * self.n_seg
         m[:, :a0] = self.m_lo[:a0]
-        r[:, :a0] = self.r_off
+        r[:, :a0] = r_off
         ib[:, :a0] = self.i_off
         if a1 > a0:
             lo1, hi1, a_1, sig1, wrss1, wrsa1 = self.one
             b = beta[:, a0:a1]
             den = wrss1 + b
             m1 = m[:, a0:a1]
-            np.multiply(b, self.se[a0:a1, 0], out=m1)
+            np.multiply(b, se_p[:, a0:a1], out=m1)
             m1 -= wrsa1
             m1 /= den
             free = (m1 > lo1) & (m1 < hi1)
             np.maximum(m1, lo1, out=m1)
             np.minimum(m1, hi1, out=m1)
-            np.subtract(self.e[a0:a1, 0], self.s[a0:a1, 0] * m1, out=r[:, a0:a1])
+            np.subtract(e_p[:, a0:a1], self.s_p[a0:a1] * m1, out=r[:, a0:a1])
             np.add(a_1, sig1 * m1, out=ib[:, a0:a1])
             # the brake's term β'/(a_b + β), β' = (1 − κ)², where it is inside its segment
             x = ratio[:, a0:a1] * ratio[:, a0:a1]
@@ -391,11 +419,11 @@ class _Motors:
             n_m, width = lo_i.shape
             b = beta[:, a1:, None]
             den = wrss + b
-            m_c = b * self.se[a1:] - wrsa
+            m_c = b * se_p[:, a1:, None] - wrsa
             m_c /= den
             np.maximum(m_c, lo_i, out=m_c)
             np.minimum(m_c, hi_i, out=m_c)
-            r_c = self.e[a1:] - self.s[a1:] * m_c
+            r_c = e_p[:, a1:, None] - self.s[a1:] * m_c
             cur = a + sig * m_c
             f = self.wr[a1:] * cur * cur
             f += (b * r_c) * r_c
@@ -405,7 +433,7 @@ class _Motors:
             at = k + width * np.arange(k.size).reshape(k.shape)
             mk = m_c.reshape(-1)[at]
             m[:, a1:] = mk
-            np.subtract(self.e_p[a1:], self.s_p[a1:] * mk, out=r[:, a1:])
+            np.subtract(e_p[:, a1:], self.s_p[a1:] * mk, out=r[:, a1:])
             ib[:, a1:] = cur.reshape(-1)[at]
             col = k + width * np.arange(n_m)  # the segment's entries of (samples × width)
             free = (mk > lo_i.reshape(-1)[col]) & (mk < hi_i.reshape(-1)[col])
@@ -420,12 +448,15 @@ class _Motors:
                 np.multiply(r[:, a1:], np.where(free, den_k, 1.0), out=c[:, a1:])
         np.maximum(ib, 0.0, out=ib)
         if c is not None:
-            c[:, :a0] = self.r_off
+            c[:, :a0] = r_off
         t = kappa * r
         lo, hi = self.t_lo_p[rows], self.t_hi_p[rows]
         pi_, ii = np.nonzero((t < lo) | (t > hi))
         if pi_.size:
-            self._bounded_pairs(q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c)
+            pe = pi_ if self.per_motor else np.zeros_like(pi_)  # the pairs' rows of e_p
+            self._bounded_pairs(
+                q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c, (e_p, r_off, pe)
+            )
         res = r - t
         res *= res
         pi = res.sum(axis=1) / self.n
@@ -498,9 +529,12 @@ class _Motors:
             ok &= np.abs(f) <= 1e-13
         return np.where(ok, x + np.log(self.n), np.nan)
 
-    def _bounded_pairs(self, q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c) -> None:
+    def _bounded_pairs(self, q, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d, key, c, dem) -> None:
         """Solve again, in place, the (motor ``pi_``, sample ``ii``) pairs whose motor
         torque left its bounds, with the motor's bounds as three regimes.
+
+        ``dem``: the pass's demand rows e_p, the residuals at the drag r_off, and
+        each pair's row of them.
 
         The same argument as :meth:`_pack`'s, with the motor's best torque for a
         given brake magnitude clipped to its bounds: the value
@@ -513,6 +547,7 @@ class _Motors:
         the other samples, or with bounds that exclude 0, take every segment.
         """
         a0, a1 = self.n_off, self.n_off + self.n_one
+        e_p, r_off, pe = dem
         lo_p, hi_p = lo[pi_, ii], hi[pi_, ii]
         zero_in = (lo_p <= 0.0) & (hi_p >= 0.0) if self.n_one or self.n_off else None
         rest = np.ones(pi_.size, bool)
@@ -520,16 +555,15 @@ class _Motors:
             off = zero_in & (ii < a0)
             if off.any():
                 po, io = pi_[off], ii[off]
+                r_io = r_off[pe[off], io]
                 m[po, io] = self.m_lo[io]
-                t[po, io] = np.minimum(
-                    np.maximum(kappa[po, io] * self.r_off[io], lo_p[off]), hi_p[off]
-                )
-                r[po, io] = self.r_off[io]
+                t[po, io] = np.minimum(np.maximum(kappa[po, io] * r_io, lo_p[off]), hi_p[off])
+                r[po, io] = r_io
                 ib[po, io] = self.i_off[io]
                 d[po, io] = 0.0  # the motor at a bound, the brake at its drag
                 if key is not None and c is not None:  # a constant residual
                     key[po, io] = self.key0[io] + 2 * self.w_vals.size * self.n_seg
-                    c[po, io] = self.r_off[io] - t[po, io]
+                    c[po, io] = r_io - t[po, io]
                 rest &= ~off
             one = zero_in & (ii >= a0) & (ii < a1)
             if one.any():
@@ -537,28 +571,33 @@ class _Motors:
                 j1 = io - a0
                 cols = [x[j1, None] for x in self.one]  # lo, hi, a, σ, wr·σ², wr·σ·a
                 lo1, hi1, a_1, sig1, wrss1, wrsa1 = cols
+                e_io = e_p[pe[one], io]
                 mb, tb = self._regimes(
-                    q[po], wa[po, io, None], lo_p[one, None], hi_p[one, None], io,
+                    q[po], wa[po, io, None], lo_p[one, None], hi_p[one, None], io, e_io,
                     (a_1, sig1, lo1, hi1, np.ones(lo1.shape, bool), wrss1, wrsa1),
                 )  # fmt: skip
-                self._put(po, io, mb, tb, q, wa, lo_p[one], hi_p[one], m, t, r, ib, d, key, c)
+                self._put(
+                    po, io, e_io, mb, tb, q, wa, lo_p[one], hi_p[one], m, t, r, ib, d, key, c
+                )
                 rest &= ~one
         if rest.any():
             po, io = pi_[rest], ii[rest]
+            e_io = e_p[pe[rest], io]
             mb, tb = self._three_regimes(
-                q[po], wa[po, io, None], lo_p[rest, None], hi_p[rest, None], io
+                q[po], wa[po, io, None], lo_p[rest, None], hi_p[rest, None], io, e_io
             )
-            self._put(po, io, mb, tb, q, wa, lo_p[rest], hi_p[rest], m, t, r, ib, d, key, c)
+            self._put(po, io, e_io, mb, tb, q, wa, lo_p[rest], hi_p[rest], m, t, r, ib, d, key, c)
 
-    def _put(self, po, io, mb, tb, q, wa, lo_p, hi_p, m, t, r, ib, d, key, c) -> None:
-        """Write the solutions (mb, tb) of pairs (po, io) into a pass's arrays.
+    def _put(self, po, io, e_io, mb, tb, q, wa, lo_p, hi_p, m, t, r, ib, d, key, c) -> None:
+        """Write the solutions (mb, tb) of pairs (po, io), demands ``e_io``, into a
+        pass's arrays.
 
         With ``key`` and ``c``, also their entries of the piece model: the
         residual is (1 − κ)·c/(a_b + β) with the motor free (β = w·α·κ), c/(a_b + q)
         at a bound, c/a_b's limit (a constant) with the brake at a knot.
         """
         m[po, io], t[po, io] = mb, tb
-        r_new = self.e_p[io] - self.s_p[io] * mb
+        r_new = e_io - self.s_p[io] * mb
         r[po, io] = r_new
         ib[po, io] = self.p0.brake_current(mb)
         qp = q[po, 0]
@@ -596,21 +635,21 @@ class _Motors:
         d = residual_rate(motor_free, brake_free, wa, q, ab)
         return d, motor_free, brake_free, k, ab
 
-    def _three_regimes(self, q, wa, lo, hi, rows) -> tuple[np.ndarray, np.ndarray]:
+    def _three_regimes(self, q, wa, lo, hi, rows, e) -> tuple[np.ndarray, np.ndarray]:
         """Exact minimisers of (motor, sample) pairs with the motor bounds as three regimes.
 
         ``q`` (μ/n), ``wa``, ``lo``, ``hi`` are columns (pairs × 1); ``rows`` the
-        samples.  Every segment of the map is a candidate.
+        samples, ``e`` the pairs' demands.  Every segment of the map is a candidate.
         """
         return self._regimes(
-            q, wa, lo, hi, rows,
+            q, wa, lo, hi, rows, e,
             (
                 self.a[rows], self.sig[rows], self.lo_i[rows], self.hi_i[rows],
                 self.valid[rows], self.wrss[rows], self.wrsa[rows],
             ),
         )  # fmt: skip
 
-    def _regimes(self, q, wa, lo, hi, rows, segs) -> tuple[np.ndarray, np.ndarray]:
+    def _regimes(self, q, wa, lo, hi, rows, e, segs) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`_three_regimes` on the candidate segments ``segs`` of each pair:
         (a, σ, start, end, valid, wr·σ², wr·σ·a), pairs × segments."""
         a, sig, lo_i, hi_i, valid, wrss, wrsa = segs
@@ -618,7 +657,7 @@ class _Motors:
         best_m = np.zeros(len(rows))
         best_t = np.zeros(len(rows))
         for f, m_c, t_c in regime_candidates(
-            self.e[rows], self.s[rows], lo, hi, wa, q, a, sig, lo_i, hi_i, valid,
+            e[:, None], self.s[rows], lo, hi, wa, q, a, sig, lo_i, hi_i, valid,
             self.wr[rows], wrss, wrsa,
         ):  # fmt: skip
             k = np.argmin(f, axis=-1)
@@ -630,12 +669,13 @@ class _Motors:
         return best_m, best_t
 
 
-def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha) -> _Sol:
+def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha, e=None) -> _Sol:
     """:func:`~sbwopt.allocation.separable.least_error` of motors that share ``p0``'s
-    demand and brake: per motor and sample the demand clipped to what brake and
-    motor can add, split for least energy R_b·G(m)² + α·τ².
+    brake: per motor and sample the demand clipped to what brake and motor can
+    add, split for least energy R_b·G(m)² + α·τ².
 
-    ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (motors) are the motors'.
+    ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (motors) are the motors';
+    ``e``, the demand, is one row per motor or one for all (``p0``'s by default).
     The split's energy on m >= P = max(L, m_lo, s·T) (L the least m the motor's
     bounds allow) cannot fall where G is non-negative and non-decreasing: both
     terms rise there.  So only the segments from the one that holds L to the
@@ -647,7 +687,7 @@ def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha) -> _Sol:
     """
     b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
     b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
-    total = np.clip(p0.e, b_lo + t_lo, b_hi + t_hi)
+    total = np.clip(p0.e if e is None else e, b_lo + t_lo, b_hi + t_hi)
     alpha = np.asarray(alpha, float)
     ends = _least_error_ends(p0, total, t_lo, t_hi)
     if ends is None:
@@ -795,8 +835,8 @@ def _model_x(g: _Motors, k: int, budget: float) -> float:
 
     With τ_m = κ·e, κ = q/(w·α + q), the PI is mean(e²)·(w·α/(w·α + q))².
     """
-    p0 = g.p0
-    ratio = np.sqrt(max(float(np.mean(p0.e * p0.e)) / budget, 1.0)) - 1.0
+    p0, e = g.p0, g.e_of([k])
+    ratio = np.sqrt(max(float(np.mean(e * e)) / budget, 1.0)) - 1.0
     q = float(np.mean(p0.w)) * g.alpha[k] * max(ratio, 1e-6)
     return float(np.log(q * g.n))
 
@@ -818,7 +858,7 @@ def _solve_shared(
         ]
         m_le = np.concatenate([x[0] for x in parts])
         t_le = np.concatenate([x[1] for x in parts])
-        pi_le = g.pi(m_le, t_le)
+        pi_le = g.pi(m_le, t_le, near)
         e_le = g.energy(near, m_le, t_le)
         for j, k in enumerate(near.tolist()):
             pi_min[k] = pi_le[j]
@@ -827,15 +867,14 @@ def _solve_shared(
                 out[k] = _solution(
                     problems[k], m_le[j], t_le[j], np.inf, met, True, 0, pi_le[j], e_le[j]
                 )
-    # μ = 0: no current at all
-    m0 = problems[0].m_lo
-    t0 = np.clip(0.0, g.t_lo, g.t_hi)
-    pi0 = g.pi(m0[None, :], t0)
+    # μ = 0: no current at all (the limit μ → 0+, as solve_for_multiplier takes it)
+    m0, t0 = zero_current_allocation(problems[0], g.e_all, g.t_lo, g.t_hi)
+    pi0 = g.pi(m0, t0)
     zero = [k for k in range(k_all) if out[k] is None and pi0[k] <= budget]
     if zero:
-        e0 = g.energy(np.asarray(zero), np.broadcast_to(m0, (len(zero), g.n)), t0[zero])
+        e0 = g.energy(np.asarray(zero), m0[zero], t0[zero])
         for j, k in enumerate(zero):
-            out[k] = _solution(problems[k], m0.copy(), t0[k], 0.0, True, False, 0, pi0[k], e0[j])
+            out[k] = _solution(problems[k], m0[k], t0[k], 0.0, True, False, 0, pi0[k], e0[j])
     todo = [k for k in range(k_all) if out[k] is None]
     ends: dict[int, dict] = {}
 
@@ -846,9 +885,13 @@ def _solve_shared(
         ``model_every_pass`` every pass does (the pilot's: one motor, far from
         its answer, where each piece's root saves passes for little).
         """
-        m0_p, t0_p = m0[g.perm], np.take(t0[ids], g.perm, axis=1)  # in the search's order
+        # the μ = 0 allocations in the search's order, with their brake currents
+        m0_p, t0_p = (np.take(x[ids], g.perm, axis=1) for x in (m0, t0))
+        i0_p = g.p0.brake_current(m0_p)
         searches = {
-            k: _search(budget, float(pi_min[k]), float(pi0[k]), (m0_p, t0_p[j], g.i_lo), float(x))
+            k: _search(
+                budget, float(pi_min[k]), float(pi0[k]), (m0_p[j], t0_p[j], i0_p[j]), float(x)
+            )
             for j, (k, x) in enumerate(zip(ids, x0, strict=True))
         }
         pending = {k: next(gen) for k, gen in searches.items()}
@@ -953,8 +996,9 @@ def solve_group(
     """The fast path's solution of several problems on one trace, solved together.
 
     The problems the batched path covers (see the module docstring) are solved
-    in classes that share their demand, signs, weights and brake arrays (the
-    designs of one spring and brake: usually one class), one array per pass;
+    in classes that share their signs, weights and brake arrays (the designs of
+    one spring and brake: one class; each motor with its own demand where its
+    rotor inertia changes it), one array per pass;
     each solution is that of :func:`~sbwopt.allocation.separable.solve_separable`
     (for a motor with an RMS limit, the answer ``allocate_optimal`` reaches:
     the budget's solution where it keeps the limit, the least error under the
@@ -988,7 +1032,9 @@ def solve_group(
     )
     while cand:  # classes of problems that share their arrays (usually one)
         ref = problems[cand[0]]
-        same = [k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref)]
+        same = [
+            k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref, demand=False)
+        ]
         cand = [k for k in cand if k not in same]
         short: list[int] = []  # where the limit may put the budget out of reach
         known: dict[int, _Sol] = {}  # their least-error allocations, where solved already
@@ -1047,14 +1093,15 @@ def _least_error_rms_shared(
     limit = np.array([float(p.rms_limit_nm) for p in problems])  # type: ignore[arg-type]
     t_lo = np.stack([p.t_lo for p in problems])
     t_hi = np.stack([p.t_hi for p in problems])
+    e = np.stack([p.e for p in problems])  # a motor's rotor inertia gives it its own
     b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
     b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
-    gap = p0.e - np.clip(p0.e, b_lo, b_hi)
+    gap = e - np.clip(e, b_lo, b_hi)
 
     def share(u: np.ndarray) -> _Sol:
         t = np.clip(u[:, None] * gap, t_lo, t_hi)
         if p0.has_brake:
-            return np.clip(p0.s * (p0.e - t), p0.m_lo, p0.m_hi), t
+            return np.clip(p0.s * (e - t), p0.m_lo, p0.m_hi), t
         return np.zeros(t.shape), t
 
     def rms(t: np.ndarray) -> np.ndarray:
@@ -1065,7 +1112,7 @@ def _least_error_rms_shared(
         m = np.stack([x[0] for x in least if x is not None])
         t = np.stack([x[1] for x in least if x is not None])
     else:
-        m, t = _least_error_rows(p0, t_lo, t_hi, alpha)
+        m, t = _least_error_rows(p0, t_lo, t_hi, alpha, e)
     done = rms(t) <= limit
     k = len(problems)
     for u, keep in ((1.0, lambda r: r <= limit), (0.0, lambda r: r > limit)):

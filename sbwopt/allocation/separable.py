@@ -19,7 +19,9 @@ segment is split where the residual changes sign and both sides are solved in
 one pass (one column per segment, one more for the segment that holds r = 0).
 
 The outer problem is one-dimensional: PI(μ) does not increase with μ.  μ = 0
-(no current at all) is optimal if it meets the budget; if even the least-error
+(no current at all, taken as the limit μ → 0+: of the allocations without
+current the one of least error, :func:`zero_current_allocation`) is optimal if
+it meets the budget; if even the least-error
 allocation misses it, that allocation is returned (``pi_budget_met`` false);
 its PI is known in closed form, so the allocation itself is computed only
 then.  Otherwise μ is found by Newton steps on log PI against log μ with the
@@ -50,6 +52,7 @@ __all__ = [
     "solve_for_multiplier",
     "least_error",
     "least_error_rms",
+    "zero_current_allocation",
     "largest_share_within",
     "regime_candidates",
     "least_error_candidates",
@@ -114,11 +117,6 @@ def safe_div(num, den, fallback):
     out = np.empty(np.broadcast(num, den).shape)
     np.divide(num, den, out=out, where=ok)
     return np.where(ok, out, fallback)
-
-
-def clip(x, lo, hi):
-    """``np.clip(x, lo, hi)`` as max then min (the same values, without np.clip's overhead)."""
-    return np.minimum(np.maximum(x, lo), hi)
 
 
 def _col(x):
@@ -226,7 +224,45 @@ def _pick(f, *arrays):
 
 
 def _clip(x, lo, hi):
+    """``np.clip(x, lo, hi)`` as max then min (the same values, without np.clip's overhead)."""
     return np.minimum(np.maximum(x, lo), hi)
+
+
+def _free_brake_top(p: AllocationProblem) -> float:
+    """The largest brake magnitude the map gives without current, N·m (−inf: none
+    beyond m_lo).  The map's leading segments of zero current (the standstill
+    segment [0, drag], held by the drag) give it; every magnitude where the coil
+    costs nothing (R_b = 0) is free."""
+    if p.r_brake == 0.0:
+        return float(p.m_hi)
+    zero = (p.seg_a == 0.0) & (p.seg_sigma == 0.0)
+    run = int(np.argmin(zero)) if not zero.all() else zero.size
+    return float(p.seg_hi[run - 1]) if run else -np.inf
+
+
+def zero_current_allocation(p: AllocationProblem, e=None, t_lo=None, t_hi=None):
+    """The allocation the per-sample minimisers tend to as μ → 0+: the least energy,
+    and of the allocations of least energy the one of least error.
+
+    The motor takes the torque nearest 0 its bounds allow (its cost α·τ² has one
+    least point); the brake, any magnitude it gives without current, from m_lo
+    up to :func:`_free_brake_top` (at standstill it holds up to its drag), of
+    which the one nearest s·(e − τ) has the least error.  ``e``, ``t_lo`` and
+    ``t_hi`` (default ``p``'s) may carry a leading motor axis.
+
+    Returns
+    -------
+    m, tau_m : ndarray
+        Brake magnitude and motor torque per sample, N·m.
+    """
+    e = p.e if e is None else e
+    t = _clip(0.0, p.t_lo if t_lo is None else t_lo, p.t_hi if t_hi is None else t_hi)
+    shape = np.broadcast_shapes(np.shape(e), np.shape(t))
+    if not p.has_brake:
+        return np.zeros(shape), np.broadcast_to(t, shape).copy()
+    top = np.minimum(np.maximum(p.m_lo, _free_brake_top(p)), p.m_hi)
+    m = _clip(p.s * (e - t), p.m_lo, top)
+    return np.broadcast_to(m, shape).copy(), np.broadcast_to(t, shape).copy()
 
 
 def regime_candidates(e, s, lo, hi, wa, q, a, sig, seg_lo, seg_hi, valid0, wr, wrss, wrsa):
@@ -323,7 +359,7 @@ def solve_for_multiplier(
         Brake magnitude and motor torque per sample, N·m.
     """
     if mu <= 0.0:
-        return p.m_lo.copy(), _clip(0.0, p.t_lo, p.t_hi)
+        return zero_current_allocation(p)
     c = prepared or _Prepared(p)
     q = mu / p.n
     if c.halves:
@@ -460,8 +496,8 @@ def split_candidates(s, m_lo, m_hi, r_brake, a, sig, seg_lo, seg_hi, t, lo, hi, 
     hi_i = np.maximum(hi_i, lo_i)
     den = r_brake * sig * sig + alpha
     m_star = safe_div(alpha * s * t - r_brake * sig * a, den, lo_i)
-    m_c = clip(m_star, lo_i, hi_i)
-    t_c = clip(t - s * m_c, lo, hi)
+    m_c = _clip(m_star, lo_i, hi_i)
+    t_c = _clip(t - s * m_c, lo, hi)
     cur = a + sig * m_c
     f = np.where(valid, r_brake * cur * cur + alpha * t_c * t_c, np.inf)
     return f, m_c, t_c
