@@ -377,13 +377,28 @@ def test_a_binding_rms_limit_is_left_to_allocate_optimal():
     _same_as_alone(loose, allocate_optimal(d, tr, 0.4), 0.4)
 
 
+def _least_error_every_segment(p):
+    """The least-error split tried on every segment of the map (the brute force)."""
+    from sbwopt.allocation.separable import least_error_candidates
+
+    lo_tot, hi_tot = p.total_bounds()
+    f, m_c, t_c = least_error_candidates(
+        p, np.clip(p.e, lo_tot, hi_tot)[:, None], p.t_lo[:, None], p.t_hi[:, None], p.alpha
+    )
+    k = np.argmin(f, axis=1)[:, None]
+    t_c = np.broadcast_to(t_c, m_c.shape)
+    return np.take_along_axis(m_c, k, axis=1)[:, 0], np.take_along_axis(t_c, k, axis=1)[:, 0]
+
+
+@pytest.mark.parametrize("inertia", [False, True])
 @pytest.mark.parametrize("curve", ["saturating", "s-shaped"])
-def test_group_least_error_equals_each_design_alone(simple_parts, curve):
+def test_group_least_error_equals_each_design_alone(simple_parts, curve, inertia):
     """The least-error split on the candidate segments only (a saturating map: the
-    energy rises past max(L, m_lo, s·T)) against separable.least_error on every
-    segment: per sample the same total torque and the same least energy."""
-    from sbwopt.allocation.batched import _least_error_rows
-    from sbwopt.allocation.separable import least_error
+    energy rises past max(L, m_lo, s·T)), for a group (least_error_rows, with a
+    demand row per motor where rotor inertias differ) and design by design
+    (least_error), against the split tried on every segment: per sample the same
+    total torque and the same least energy."""
+    from sbwopt.allocation.separable import least_error, least_error_rows
 
     spring, _, motor = simple_parts
     torque = [0.1, 1.2, 1.8, 2.0] if curve == "saturating" else [0.1, 0.4, 1.6, 2.0]
@@ -396,29 +411,39 @@ def test_group_least_error_equals_each_design_alone(simple_parts, curve):
         cost_usd=50.0,
     )
     motors = [
-        motor.model_copy(update={"id": f"m{k}", "peak_torque_nm": pk, "resistance_ohm": r})
-        for k, (pk, r) in enumerate([(0.3, 0.1), (0.6, 0.4), (1.5, 0.05)])
+        motor.model_copy(
+            update={
+                "id": f"m{k}",
+                "peak_torque_nm": pk,
+                "resistance_ohm": r,
+                "rotor_inertia_kg_m2": j if inertia else None,
+            }
+        )
+        for k, (pk, r, j) in enumerate([(0.3, 0.1, 0.0), (0.6, 0.4, 3e-3), (1.5, 0.05, 1e-2)])
     ]
     rng = np.random.default_rng(8)
     n = 80
     omega = rng.normal(0.0, 2.0, n)
     tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 3.0, n), dt=0.01)
     problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
-    p0 = problems[0]
-    m, t = _least_error_rows(
-        p0,
+    assert np.array_equal(problems[0].e, problems[2].e) is not inertia
+    m, t = least_error_rows(
+        problems[0],
         np.stack([p.t_lo for p in problems]),
         np.stack([p.t_hi for p in problems]),
         np.array([p.alpha for p in problems]),
+        np.stack([p.e for p in problems]),
     )
     for j, p in enumerate(problems):
-        m_want, t_want = least_error(p)
-        total_got, total_want = p.s * m[j] + t[j], p.s * m_want + t_want
-        assert total_got == pytest.approx(total_want, abs=1e-12)
-        i_got, i_want = p.brake_current(m[j]), p.brake_current(m_want)
-        e_got = p.r_brake * i_got**2 + p.alpha * t[j] ** 2
+        m_want, t_want = _least_error_every_segment(p)
+        total_want = p.s * m_want + t_want
+        i_want = p.brake_current(m_want)
         e_want = p.r_brake * i_want**2 + p.alpha * t_want**2
-        assert e_got == pytest.approx(e_want, rel=1e-12, abs=1e-15)
+        for m_got, t_got in ((m[j], t[j]), least_error(p)):
+            assert p.s * m_got + t_got == pytest.approx(total_want, abs=1e-12)
+            i_got = p.brake_current(m_got)
+            e_got = p.r_brake * i_got**2 + p.alpha * t_got**2
+            assert e_got == pytest.approx(e_want, rel=1e-12, abs=1e-15)
 
 
 @pytest.mark.parametrize("brake_model", ["linear", "saturating"])

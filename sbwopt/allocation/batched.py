@@ -74,15 +74,15 @@ from .result import AllocationResult
 from .separable import (
     IllinoisBracket,
     SeparableSolution,
+    _take,
     bracketing_step,
     largest_share_within,
     least_error,
-    least_error_candidates,
     least_error_rms,
+    least_error_rows,
     regime_candidates,
     residual_rate,
     solve_separable,
-    split_candidates,
     zero_current_allocation,
 )
 
@@ -127,12 +127,6 @@ class _Pass:
     pi: np.ndarray
     slope: np.ndarray
     sums: np.ndarray | None  # the piece model's sums of c² (None: not asked for)
-
-
-def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
-    """Entries of ``x`` (broadcast to f's shape) at the indices ``k`` of f's last axis."""
-    x = np.broadcast_to(x, f.shape)
-    return np.take_along_axis(x, k[..., None], axis=-1)[..., 0]
 
 
 def _rows(idx: np.ndarray) -> np.ndarray | slice:
@@ -345,7 +339,7 @@ class _Motors:
 
     def least_error(self, idx: np.ndarray) -> _Sol:
         """:func:`~sbwopt.allocation.separable.least_error` for motors ``idx`` at once."""
-        return _least_error_rows(
+        return least_error_rows(
             self.p0, self.t_lo[idx], self.t_hi[idx], self.alpha[idx], self.e_of(idx)
         )
 
@@ -667,82 +661,6 @@ class _Motors:
             best_m = np.where(better, mk, best_m)
             best_t = np.where(better, tk, best_t)
         return best_m, best_t
-
-
-def _least_error_rows(p0: AllocationProblem, t_lo, t_hi, alpha, e=None) -> _Sol:
-    """:func:`~sbwopt.allocation.separable.least_error` of motors that share ``p0``'s
-    brake: per motor and sample the demand clipped to what brake and motor can
-    add, split for least energy R_b·G(m)² + α·τ².
-
-    ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (motors) are the motors';
-    ``e``, the demand, is one row per motor or one for all (``p0``'s by default).
-    The split's energy on m >= P = max(L, m_lo, s·T) (L the least m the motor's
-    bounds allow) cannot fall where G is non-negative and non-decreasing: both
-    terms rise there.  So only the segments from the one that holds L to the
-    last that starts at or below P are candidates: the (motor, sample) pairs
-    with one are split on it in one array, the others on theirs
-    (:func:`~sbwopt.allocation.separable.split_candidates`), each taking the
-    first least value as over every segment.  Every segment stays a candidate
-    where the map falls somewhere.
-    """
-    b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
-    b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
-    total = np.clip(p0.e if e is None else e, b_lo + t_lo, b_hi + t_hi)
-    alpha = np.asarray(alpha, float)
-    ends = _least_error_ends(p0, total, t_lo, t_hi)
-    if ends is None:
-        f, m_c, t_c = least_error_candidates(
-            p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[:, None, None]
-        )
-        k = np.argmin(f, axis=-1)
-        return _take(f, k, m_c), _take(f, k, t_c)
-    first, last = ends
-    f_c, m_c, t_c = least_error_candidates(
-        p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[:, None, None],
-        segments=first[..., None],
-    )  # fmt: skip
-    m, t = m_c[..., 0], np.broadcast_to(t_c, m_c.shape)[..., 0].copy()
-    rows, cols = np.nonzero(last > first)
-    if rows.size:
-        # the pairs with more candidates: the next segments one at a time, each taken
-        # where it is strictly better (the first least value, as argmin over all)
-        f_b, m_b, t_b = f_c[..., 0][rows, cols], m[rows, cols], t[rows, cols]
-        span = last[rows, cols] - first[rows, cols]
-        on = np.arange(rows.size)
-        for j in range(1, int(span.max()) + 1):
-            if j > 1:
-                on = on[span[on] >= j]
-            r, c = rows[on], cols[on]
-            seg = first[r, c] + j
-            f, m_j, t_j = split_candidates(
-                p0.s[c], p0.m_lo[c], p0.m_hi, p0.r_brake,
-                p0.seg_a[seg], p0.seg_sigma[seg], p0.seg_lo[seg], p0.seg_hi[seg],
-                total[r, c], t_lo[r, c], t_hi[r, c], alpha[r],
-            )  # fmt: skip
-            better = f < f_b[on]
-            at = on[better]
-            f_b[at], m_b[at], t_b[at] = f[better], m_j[better], t_j[better]
-        m[rows, cols] = m_b
-        t[rows, cols] = t_b
-    return m, t
-
-
-def _least_error_ends(p0: AllocationProblem, total, t_lo, t_hi):
-    """The first and last candidate segment of :func:`_least_error_rows` per motor and
-    sample (indices into the map's segments), or None for every segment."""
-    n_seg = p0.seg_lo.size
-    cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
-    cur_hi = p0.seg_a + p0.seg_sigma * p0.seg_hi
-    rising = np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)
-    if n_seg < 2 or not (rising and np.all(cur_hi[:-1] <= cur_lo[1:] + 1e-12)):
-        return None  # a map that falls somewhere: every segment stays
-    s = p0.s
-    # m within s·[T − hi, T − lo] and [m_lo, T_b]: its least value L, and P
-    low = np.maximum(np.minimum(s * (total - t_hi), s * (total - t_lo)), p0.m_lo)
-    top = np.maximum(low, np.maximum(p0.m_lo, s * total))
-    first = np.clip(np.searchsorted(p0.seg_hi, low.ravel(), side="left"), 0, n_seg - 1)
-    last = np.clip(np.searchsorted(p0.seg_lo, top.ravel(), side="right") - 1, 0, n_seg - 1)
-    return first.reshape(low.shape), np.maximum(last, first).reshape(low.shape)
 
 
 def _search(budget: float, pi_min: float, pi0: float, sol0: _Probe, x0: float) -> _Search:
@@ -1112,7 +1030,7 @@ def _least_error_rms_shared(
         m = np.stack([x[0] for x in least if x is not None])
         t = np.stack([x[1] for x in least if x is not None])
     else:
-        m, t = _least_error_rows(p0, t_lo, t_hi, alpha, e)
+        m, t = least_error_rows(p0, t_lo, t_hi, alpha, e)
     done = rms(t) <= limit
     k = len(problems)
     for u, keep in ((1.0, lambda r: r <= limit), (0.0, lambda r: r > limit)):
@@ -1264,16 +1182,27 @@ def _group_solutions(
     pi_max_nm2: float,
     method: str,
     mu_hint: float | None,
-) -> tuple[list[AllocationProblem], list[SeparableSolution | None]]:
+) -> tuple[list[AllocationProblem | None], list[SeparableSolution | None]]:
     """The designs' problems and the batched solutions ``allocate_optimal`` would reach.
 
-    None where the batched path does not cover a design (see :func:`allocate_optimal_group`).
+    None where the batched path does not cover a design (see :func:`allocate_optimal_group`);
+    a design it cannot cover whatever its problem (no motor, a lossy motor stage, an
+    output RMS limit) is not built at all, and its problem is None too.
     """
+    problems: list[AllocationProblem | None] = [None] * len(designs)
     if method not in ("auto", "fast") or not designs:
-        return [], [None] * len(designs)
-    problems = build_group(designs, trace, pi_max_nm2)
+        return problems, [None] * len(designs)
+    which = [j for j, d in enumerate(designs) if _may_cover(d)]
+    built = build_group([designs[j] for j in which], trace, pi_max_nm2) if which else []
+    for j, b in zip(which, built, strict=True):
+        problems[j] = b
+    sols = dict(zip(which, solve_group(built, mu_hint), strict=True))
     out: list[SeparableSolution | None] = []
-    for p, sol in zip(problems, solve_group(problems, mu_hint), strict=True):
+    for j, p in enumerate(problems):
+        sol = sols.get(j)
+        if sol is None or p is None:
+            out.append(None)
+            continue
         if sol is not None and (
             sol.pi_budget_met
             and p.rms_limit_nm is not None
@@ -1287,6 +1216,15 @@ def _group_solutions(
                 sol = None
         out.append(sol)
     return problems, out
+
+
+def _may_cover(d: Design) -> bool:
+    """Whether the batched path may cover ``d`` (:func:`_covered` asks of its problem):
+    a motor behind a stage of η = 1 without an output RMS limit."""
+    if d.motor is None:
+        return False
+    st = d.motor_stage
+    return float(st.efficiency) == 1.0 and st.continuous_output_torque_nm is None
 
 
 def _result(p: AllocationProblem, sol: SeparableSolution) -> AllocationResult:
@@ -1370,10 +1308,9 @@ def allocate_optimal_group(
     if as_rows:
         return allocate_optimal_group_rows(designs, trace, pi_max_nm2, method, mu_hint)
     problems, sols = _group_solutions(designs, trace, pi_max_nm2, method, mu_hint)
-    if not problems:
-        return [None] * len(designs)
     return [
-        _result(p, sol) if sol is not None else None for p, sol in zip(problems, sols, strict=True)
+        _result(p, sol) if sol is not None and p is not None else None
+        for p, sol in zip(problems, sols, strict=True)
     ]
 
 
@@ -1493,7 +1430,11 @@ def allocate_optimal_group_rows(
     feasible = np.zeros(k, bool)
     violations: list[tuple[str, ...]] = [()] * k
     mu = np.full(k, np.nan)
-    solved = [(j, problems[j], sol) for j, sol in enumerate(sols) if sol is not None]
+    solved = [
+        (j, p, sol)
+        for j, (p, sol) in enumerate(zip(problems, sols, strict=True))
+        if sol is not None and p is not None
+    ]
     plain = [(j, p, sol) for j, p, sol in solved if _plain(p)]
     if plain:
         vals, bad = _metric_rows([p for _, p, _ in plain], [sol for _, _, sol in plain], trace)

@@ -52,6 +52,7 @@ __all__ = [
     "solve_for_multiplier",
     "least_error",
     "least_error_rms",
+    "least_error_rows",
     "zero_current_allocation",
     "largest_share_within",
     "regime_candidates",
@@ -226,6 +227,12 @@ def _pick(f, *arrays):
 def _clip(x, lo, hi):
     """``np.clip(x, lo, hi)`` as max then min (the same values, without np.clip's overhead)."""
     return np.minimum(np.maximum(x, lo), hi)
+
+
+def _take(f: np.ndarray, k: np.ndarray, x) -> np.ndarray:
+    """Entries of ``x`` (broadcast to f's shape) at the indices ``k`` of f's last axis."""
+    x = np.broadcast_to(x, f.shape)
+    return np.take_along_axis(x, k[..., None], axis=-1)[..., 0]
 
 
 def _free_brake_top(p: AllocationProblem) -> float:
@@ -503,6 +510,86 @@ def split_candidates(s, m_lo, m_hi, r_brake, a, sig, seg_lo, seg_hi, t, lo, hi, 
     return f, m_c, t_c
 
 
+def least_error_rows(
+    p0: AllocationProblem, t_lo, t_hi, alpha, e=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`least_error` of motors that share ``p0``'s brake (one motor: ``p0``'s
+    own): per motor and sample the demand clipped to what brake and motor can
+    add, split for least energy R_b·G(m)² + α·τ².
+
+    ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (per motor, or per motor
+    and sample) are the motors'; ``e``, the demand, is one row per motor or one
+    for all (``p0``'s by default).
+    The split's energy on m >= P = max(L, m_lo, s·T) (L the least m the motor's
+    bounds allow) cannot fall where G is non-negative and non-decreasing: both
+    terms rise there.  So only the segments from the one that holds L to the
+    last that starts at or below P are candidates: the (motor, sample) pairs
+    with one are split on it in one array, the others on theirs
+    (:func:`~sbwopt.allocation.separable.split_candidates`), each taking the
+    first least value as over every segment.  Every segment stays a candidate
+    where the map falls somewhere.
+    """
+    b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
+    b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
+    total = np.clip(p0.e if e is None else e, b_lo + t_lo, b_hi + t_hi)
+    alpha = np.asarray(alpha, float)
+    alpha = np.broadcast_to(alpha[:, None] if alpha.ndim == 1 else alpha, total.shape)
+    ends = _least_error_ends(p0, total, t_lo, t_hi)
+    if ends is None:
+        f, m_c, t_c = least_error_candidates(
+            p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[..., None]
+        )
+        k = np.argmin(f, axis=-1)
+        return _take(f, k, m_c), _take(f, k, t_c)
+    first, last = ends
+    f_c, m_c, t_c = least_error_candidates(
+        p0, total[..., None], t_lo[..., None], t_hi[..., None], alpha[..., None],
+        segments=first[..., None],
+    )  # fmt: skip
+    m, t = m_c[..., 0], np.broadcast_to(t_c, m_c.shape)[..., 0].copy()
+    rows, cols = np.nonzero(last > first)
+    if rows.size:
+        # the pairs with more candidates: the next segments one at a time, each taken
+        # where it is strictly better (the first least value, as argmin over all)
+        f_b, m_b, t_b = f_c[..., 0][rows, cols], m[rows, cols], t[rows, cols]
+        span = last[rows, cols] - first[rows, cols]
+        on = np.arange(rows.size)
+        for j in range(1, int(span.max()) + 1):
+            if j > 1:
+                on = on[span[on] >= j]
+            r, c = rows[on], cols[on]
+            seg = first[r, c] + j
+            f, m_j, t_j = split_candidates(
+                p0.s[c], p0.m_lo[c], p0.m_hi, p0.r_brake,
+                p0.seg_a[seg], p0.seg_sigma[seg], p0.seg_lo[seg], p0.seg_hi[seg],
+                total[r, c], t_lo[r, c], t_hi[r, c], alpha[r, c],
+            )  # fmt: skip
+            better = f < f_b[on]
+            at = on[better]
+            f_b[at], m_b[at], t_b[at] = f[better], m_j[better], t_j[better]
+        m[rows, cols] = m_b
+        t[rows, cols] = t_b
+    return m, t
+
+
+def _least_error_ends(p0: AllocationProblem, total, t_lo, t_hi):
+    """The first and last candidate segment of :func:`least_error_rows` per motor and
+    sample (indices into the map's segments), or None for every segment."""
+    n_seg = p0.seg_lo.size
+    cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
+    cur_hi = p0.seg_a + p0.seg_sigma * p0.seg_hi
+    rising = np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)
+    if n_seg < 2 or not (rising and np.all(cur_hi[:-1] <= cur_lo[1:] + 1e-12)):
+        return None  # a map that falls somewhere: every segment stays
+    s = p0.s
+    # m within s·[T − hi, T − lo] and [m_lo, T_b]: its least value L, and P
+    low = np.maximum(np.minimum(s * (total - t_hi), s * (total - t_lo)), p0.m_lo)
+    top = np.maximum(low, np.maximum(p0.m_lo, s * total))
+    first = np.clip(np.searchsorted(p0.seg_hi, low.ravel(), side="left"), 0, n_seg - 1)
+    last = np.clip(np.searchsorted(p0.seg_lo, top.ravel(), side="right") - 1, 0, n_seg - 1)
+    return first.reshape(low.shape), np.maximum(last, first).reshape(low.shape)
+
+
 def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
     """The least-error allocation, and among those the one of least energy.
 
@@ -534,18 +621,9 @@ def least_error(p: AllocationProblem) -> tuple[np.ndarray, np.ndarray]:
         total = np.clip(p.e, lo_tot, hi_tot)
         m = np.clip(p.s * total, p.m_lo, p.m_hi) if p.has_brake else np.zeros(p.n)
         return m, np.zeros(p.n)
-    f, m_c, t_c = least_error_candidates(
-        p,
-        np.clip(p.e, lo_tot, hi_tot)[:, None],
-        p.t_lo[:, None],
-        p.t_hi[:, None],
-        _col(p.cost_coefficient),
-    )
-    k = np.argmin(f, axis=1)[:, None]
-    return (
-        np.take_along_axis(m_c, k, axis=1)[:, 0],
-        np.take_along_axis(np.broadcast_to(t_c, m_c.shape), k, axis=1)[:, 0],
-    )
+    alpha = np.broadcast_to(np.asarray(p.cost_coefficient, float), (p.n,))
+    m, t = least_error_rows(p, p.t_lo[None, :], p.t_hi[None, :], alpha[None, :])
+    return m[0], t[0]
 
 
 def _least_error_for_share(p: AllocationProblem, u: float) -> tuple[np.ndarray, np.ndarray]:
