@@ -595,6 +595,50 @@ def test_sigkill_of_the_search_leaves_no_process_behind(root, tmp_path):
             proc.wait()
 
 
+def test_a_program_read_from_stdin_cannot_start_workers_and_says_so(tmp_path):
+    """``python -`` (a program read from standard input) has no file for a spawned
+    worker to run again: the search refuses in one line with exit 2 instead of
+    waiting for workers that die before they start; with one worker it runs."""
+    study = _study(tmp_path / "s")
+    program = "import sys\nfrom sbwopt.cli import main\nsys.exit(main(sys.argv[1:]))\n"
+
+    def run(*more: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-", *_pareto(study, tmp_path / f"o{len(more)}", *more)],
+            input=program,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            cwd=tmp_path,
+        )
+
+    two = run("--workers", "2")
+    assert two.returncode == 2, two.stderr
+    lines = [x for x in two.stderr.splitlines() if x.startswith("error:")]
+    assert len(lines) == 1 and "worker processes cannot start" in lines[0], two.stderr
+    assert "'<stdin>'" in lines[0] and "workers=1" in lines[0]
+    one = run("--workers", "1", "--quiet")
+    assert one.returncode == 0, one.stderr
+    assert (tmp_path / "o3" / "designs.csv").exists()
+
+
+def test_local_workers_leave_no_state_file_behind(tmp_path, monkeypatch):
+    """The workers' start-up state (traces, weights, allocation) goes through a file
+    of its own, removed when the search ends; the rows equal an in-process run."""
+    import tempfile
+
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    study = _study(tmp_path / "s")
+    run_study(load_study(study), out_dir=tmp_path / "two", workers=2, report=False)
+    summary = json.loads((tmp_path / "two" / "summary.json").read_text())
+    assert summary["executor"] == {"kind": "local", "workers": 2}
+    assert list(scratch.iterdir()) == []
+    run_study(load_study(study), out_dir=tmp_path / "one", workers=1, report=False)
+    _same_designs(tmp_path / "two", tmp_path / "one")
+
+
 # --------------------------------------------------------------- outputs apart from inputs
 def test_output_into_the_problems_folder_is_refused(tmp_path, guarded_cli):
     study = _study(tmp_path / "s", extra="output: p\n")

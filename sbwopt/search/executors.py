@@ -37,8 +37,10 @@ import os
 import pickle
 import signal
 import sys
+import tempfile
 import threading
 import time
+import weakref
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -244,21 +246,24 @@ def _die_with_parent(parent_pid: int) -> None:
     ).start()
 
 
-def _init_worker(parent_pid: int, state: bytes) -> None:
-    """Set a worker up; ``state`` is the pickled (traces, weights, spec).
+def _init_worker(parent_pid: int, state_path: str) -> None:
+    """Set a worker up from the file of the pickled (traces, weights, spec).
 
     A spawned worker reads its start-up message (this initializer and its
     arguments) from a pipe, and the parent waits at that pipe until the whole
-    message is read.  Were the state unpickled with the message, the worker
-    would import the evaluation's modules while the parent waited, and the
-    workers would start one after the other; unpickled here, they import them
-    at the same time.
+    message is read.  The state is read here, not carried in the message: a
+    message larger than the pipe's buffer would leave the parent waiting for
+    ever where a worker dies before reading it, and unpickling the state with
+    the message would import the evaluation's modules while the parent
+    waited, so the workers would start one after the other; read here, they
+    import them at the same time.
     """
     global _STATE
     _die_with_parent(parent_pid)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     tune_malloc()
-    _STATE = pickle.loads(state)  # imports the evaluation's modules
+    with open(state_path, "rb") as f:
+        _STATE = pickle.load(f)  # imports the evaluation's modules
 
 
 def _work(task: GroupTask):
@@ -274,13 +279,20 @@ class LocalExecutor:
     def __init__(
         self, traces: Sequence[Trace], weights: Sequence[float], spec: AllocationSpec, workers: int
     ):
+        check_spawnable_main()
         self.workers = workers
+        # the workers' state in a file of its own, removed on close (or at exit)
+        fd, path = tempfile.mkstemp(prefix="sbwopt-workers-", suffix=".pickle")
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump((list(traces), list(weights), spec), f, protocol=pickle.HIGHEST_PROTOCOL)
+        self._state_path = path
+        self._remove_state = weakref.finalize(self, _remove_file, path)
         ctx = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(
             max_workers=workers,
             mp_context=ctx,
             initializer=_init_worker,
-            initargs=(os.getpid(), pickle.dumps((list(traces), list(weights), spec))),
+            initargs=(os.getpid(), path),
         )
 
     def run(self, tasks: Iterable[GroupTask], progress=None) -> Iterator[GroupOutput]:
@@ -314,8 +326,46 @@ class LocalExecutor:
                 yield task, fut.result
 
     def close(self) -> None:
-        """Shut the worker processes down."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        """Shut the worker processes down and remove their state's file."""
+        try:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            self._remove_state()
+
+
+def _remove_file(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass  # already gone
+
+
+def check_spawnable_main() -> None:
+    """Refuse to start worker processes where they could not start.
+
+    A spawned worker first runs the parent's main script again by its path;
+    a program read from standard input (``python -``) or given by a path that
+    no longer exists has none, and every worker would die before it starts.
+
+    Raises
+    ------
+    UsageError
+        Naming the script and the fix (a file, or one worker).
+    """
+    main = sys.modules.get("__main__")
+    if main is None or getattr(main, "__spec__", None) is not None:
+        return  # run as a module (python -m ...), or embedded: found by name
+    path = getattr(main, "__file__", None)
+    if path is None:  # interactive: nothing to run again
+        return
+    full = path if os.path.isabs(path) else os.path.join(os.getcwd(), path)
+    if not os.path.exists(full):
+        raise UsageError(
+            f"worker processes cannot start: they would run this program again from "
+            f"{path!r}, which is not a file (a program read from standard input?)",
+            "workers",
+            "run the program from a .py file, or evaluate in this process with workers=1",
+        )
 
 
 def _pool_broken() -> UsageError:
