@@ -622,6 +622,24 @@ def test_a_program_read_from_stdin_cannot_start_workers_and_says_so(tmp_path):
     assert (tmp_path / "o3" / "designs.csv").exists()
 
 
+def test_a_script_without_a_main_guard_is_told_to_add_one(tmp_path):
+    """Spawned workers run the main script again: one that calls the search at its top
+    level starts it again in each worker, where multiprocessing refuses, and every
+    worker dies before its first group; the error says what to do."""
+    study = _study(tmp_path / "s")
+    script = tmp_path / "search.py"
+    script.write_text(
+        f"import sbwopt\nsbwopt.run_search(sbwopt.load_study({str(study)!r}), workers=2)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode != 0
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("sbwopt.errors.UsageError: workers: the worker processes died before")
+    assert 'call the search under `if __name__ == "__main__":`' in last
+
+
 def test_local_workers_leave_no_state_file_behind(tmp_path, monkeypatch):
     """The workers' start-up state (traces, weights, allocation) goes through a file
     of its own, removed when the search ends; the rows equal an in-process run."""

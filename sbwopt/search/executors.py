@@ -305,6 +305,7 @@ class LocalExecutor:
         it = iter(tasks)
         limit = 4 * self.workers
         exhausted = False
+        finished = 0  # groups done: a pool broken before any is one that could not start
         while True:
             while not exhausted and len(pending) < limit:
                 try:
@@ -315,14 +316,15 @@ class LocalExecutor:
                 try:
                     pending[self._pool.submit(_work, task)] = task
                 except BrokenProcessPool:
-                    raise _pool_broken() from None
+                    raise _pool_broken(finished) from None
             if not pending:
                 return
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 task = pending.pop(fut)
                 if isinstance(fut.exception(), BrokenProcessPool):
-                    raise _pool_broken() from None
+                    raise _pool_broken(finished) from None
+                finished += 1
                 yield task, fut.result
 
     def close(self) -> None:
@@ -368,7 +370,17 @@ def check_spawnable_main() -> None:
         )
 
 
-def _pool_broken() -> UsageError:
+def _pool_broken(finished: int) -> UsageError:
+    """The error of a broken pool, after ``finished`` groups came back."""
+    if finished == 0:
+        return UsageError(
+            "the worker processes died before finishing any group: killed, or unable "
+            "to start (each runs the program's main script again, and a script that "
+            'calls the search outside `if __name__ == "__main__":` starts it again '
+            "there, which multiprocessing refuses)",
+            "workers",
+            'call the search under `if __name__ == "__main__":`, or use workers=1',
+        )
     return UsageError(
         "a worker process died during the search (killed, or out of memory)",
         "workers",
