@@ -453,6 +453,39 @@ def test_losing_the_dask_scheduler_mid_run_is_one_line(root, tmp_path, monkeypat
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("status", ["finished", "error"])
+def test_a_cluster_lost_while_fetching_a_finished_task_is_the_clusters_failure(status):
+    """A task the scheduler reports finished (or failed) whose result (or error) cannot
+    be fetched any more, the scheduler or its worker gone meanwhile (distributed's
+    CommClosedError is an OSError): a UsageError naming the cluster, not a traceback."""
+
+    class Gone:
+        def __init__(self):
+            self.status = status
+
+        def done(self):
+            return True
+
+        def result(self):
+            raise OSError("in <TCP (closed) ConnectionPool.gather>: Stream is closed")
+
+        exception = result
+
+    class Client:
+        def submit(self, *args, **kwargs):
+            return Gone()
+
+    ex = object.__new__(executors.DaskExecutor)
+    ex._client, ex._state, ex.workers = Client(), None, 1
+    ex._address = "tcp://127.0.0.1:8786"
+    task = executors.GroupTask("k", None, None, (), (0,))
+    with pytest.raises(executors.UsageError) as got:
+        list(ex._finished([task]))
+    text = str(got.value)
+    assert "the Dask cluster at tcp://127.0.0.1:8786 failed during the search" in text
+    assert "OSError: in <TCP (closed) ConnectionPool.gather>: Stream is closed" in text
+
+
 def test_a_corrupt_optuna_store_is_one_line_naming_it(tmp_path, guarded_cli):
     pytest.importorskip("optuna")
     study = _study(tmp_path / "s", extra="search: {method: optuna, trials: 5, seed: 1}\n")

@@ -525,13 +525,14 @@ class DaskExecutor:
             for fut in done:
                 batch = pending.pop(fut)
                 if fut.status == "error":
-                    err = fut.exception()
+                    err = self._fetch(fut.exception)
                     if _is_cluster_failure(err):
                         raise self._lost(err) from None
                     for task in batch:
                         yield task, partial(_raise, err)
                 elif fut.status == "finished":
-                    for task, (ok, value) in zip(batch, fut.result(), strict=True):
+                    values = self._fetch(fut.result)
+                    for task, (ok, value) in zip(batch, values, strict=True):
                         yield task, partial(_identity if ok else _raise, value)
                 else:  # cancelled: its worker, its input data or the scheduler was lost
                     raise self._lost(None) from None
@@ -553,6 +554,16 @@ class DaskExecutor:
                 elif now - idle_since >= NO_WORKER_WAIT_S:
                     raise self._no_worker()
             time.sleep(_DASK_POLL_S)
+
+    def _fetch(self, get: Callable[[], Any]) -> Any:
+        """A finished task's result or exception, fetched from the cluster: a scheduler
+        or worker lost on the way (after the task finished) is the cluster's failure."""
+        try:
+            return get()
+        except Exception as exc:
+            if _is_cluster_failure(exc):
+                raise self._lost(exc) from None
+            raise
 
     def _quiet(self) -> None:
         """Silence the ``distributed`` loggers: a failure is reported once, by the search."""
