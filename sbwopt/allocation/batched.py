@@ -803,9 +803,11 @@ def _solve_shared(
         ``model_every_pass`` every pass does (the pilot's: one motor, far from
         its answer, where each piece's root saves passes for little).
         """
-        # the μ = 0 allocations in the search's order, with their brake currents
+        # the μ = 0 allocations in the search's order, with their brake currents: none
+        # where the coil costs anything (the brake gives only what it holds without
+        # current), G(m) itself where R_b = 0 (any magnitude is free)
         m0_p, t0_p = (np.take(x[ids], g.perm, axis=1) for x in (m0, t0))
-        i0_p = g.p0.brake_current(m0_p)
+        i0_p = np.zeros(m0_p.shape) if g.p0.r_brake > 0.0 else g.p0.brake_current(m0_p)
         searches = {
             k: _search(
                 budget, float(pi_min[k]), float(pi0[k]), (m0_p[j], t0_p[j], i0_p[j]), float(x)
