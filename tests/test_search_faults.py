@@ -453,11 +453,14 @@ def test_losing_the_dask_scheduler_mid_run_is_one_line(root, tmp_path, monkeypat
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("lost", ["closed", "cancelled"])
 @pytest.mark.parametrize("status", ["finished", "error"])
-def test_a_cluster_lost_while_fetching_a_finished_task_is_the_clusters_failure(status):
+def test_a_cluster_lost_while_fetching_a_finished_task_is_the_clusters_failure(status, lost):
     """A task the scheduler reports finished (or failed) whose result (or error) cannot
     be fetched any more, the scheduler or its worker gone meanwhile (distributed's
-    CommClosedError is an OSError): a UsageError naming the cluster, not a traceback."""
+    CommClosedError is an OSError; a future whose data was lost is cancelled, "already
+    forgotten"): a UsageError naming the cluster, not a traceback."""
+    from concurrent.futures import CancelledError
 
     class Gone:
         def __init__(self):
@@ -467,6 +470,8 @@ def test_a_cluster_lost_while_fetching_a_finished_task_is_the_clusters_failure(s
             return True
 
         def result(self):
+            if lost == "cancelled":
+                raise CancelledError("_dask_work-1 cancelled for reason: already forgotten.")
             raise OSError("in <TCP (closed) ConnectionPool.gather>: Stream is closed")
 
         exception = result
@@ -483,7 +488,10 @@ def test_a_cluster_lost_while_fetching_a_finished_task_is_the_clusters_failure(s
         list(ex._finished([task]))
     text = str(got.value)
     assert "the Dask cluster at tcp://127.0.0.1:8786 failed during the search" in text
-    assert "OSError: in <TCP (closed) ConnectionPool.gather>: Stream is closed" in text
+    if lost == "closed":
+        assert "OSError: in <TCP (closed) ConnectionPool.gather>: Stream is closed" in text
+    else:
+        assert "a task was cancelled: its worker, its data or the scheduler was lost" in text
 
 
 def test_a_corrupt_optuna_store_is_one_line_naming_it(tmp_path, guarded_cli):

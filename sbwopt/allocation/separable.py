@@ -520,12 +520,13 @@ def least_error_rows(
     ``t_lo``, ``t_hi`` (motors × samples) and ``alpha`` (per motor, or per motor
     and sample) are the motors'; ``e``, the demand, is one row per motor or one
     for all (``p0``'s by default).
+
     The split's energy on m >= P = max(L, m_lo, s·T) (L the least m the motor's
     bounds allow) cannot fall where G is non-negative and non-decreasing: both
     terms rise there.  So only the segments from the one that holds L to the
     last that starts at or below P are candidates: the (motor, sample) pairs
     with one are split on it in one array, the others on theirs
-    (:func:`~sbwopt.allocation.separable.split_candidates`), each taking the
+    (:func:`split_candidates`), each taking the
     first least value as over every segment.  Every segment stays a candidate
     where the map falls somewhere.
     """

@@ -42,7 +42,7 @@ import threading
 import time
 import weakref
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import partial
@@ -557,9 +557,12 @@ class DaskExecutor:
 
     def _fetch(self, get: Callable[[], Any]) -> Any:
         """A finished task's result or exception, fetched from the cluster: a scheduler
-        or worker lost on the way (after the task finished) is the cluster's failure."""
+        or worker lost on the way (after the task finished; distributed then cancels
+        the future, "already forgotten") is the cluster's failure."""
         try:
             return get()
+        except CancelledError:
+            raise self._lost(None) from None
         except Exception as exc:
             if _is_cluster_failure(exc):
                 raise self._lost(exc) from None
