@@ -50,7 +50,8 @@ def test_dry_run_lists_the_excluded_motors_and_writes_nothing(tmp_path, capsys):
     assert not out.exists()
     assert "1439 designs = 9 spring options (8 springs, or none) × 8 brake options" in text
     assert "20 motor options (19 motors, or none)" in text
-    assert "Estimated time about" in text and "timed on 4 designs on one problem" in text
+    # every one of the 19 motors (at most 32 are timed) with the middle spring and brake
+    assert "Estimated time about" in text and "timed on 19 designs on one problem" in text
     listed = text.split("motors (", 1)[1].split(")", 1)[0].split(", ")
     assert set(listed) == EXCLUDED
     assert "every design of 9 of the 19 motors" in text

@@ -64,10 +64,11 @@ __all__ = [
 #: a design is ruled out only when its bound exceeds the limit by more than this share, so
 #: that rounding in an evaluated PI can never contradict the bound
 BOUND_RTOL = 1e-6
-#: designs timed on one problem for the estimate
-TIMED_DESIGNS = 4
+#: designs timed on one problem for the estimate, at most: one spring and brake's motors
+#: are evaluated together, so the time per design falls with their number
+TIMED_DESIGNS = 32
 #: seconds local worker processes take to start (spawned, importing numpy and sbwopt)
-_WORKER_START_S = 1.5
+_WORKER_START_S = 0.5
 #: designs × problems above which the bound is not computed (memory: 8 bytes each)
 _BOUND_LIMIT = 20_000_000
 
@@ -399,14 +400,16 @@ def _parts(n: int, kind: str, drives: int) -> str:
 
 
 def _timing(study, space: DesignSpace, spec, n: int = TIMED_DESIGNS) -> tuple[float, int]:
-    """Seconds per design and sample, from ``n`` designs of one group on the median problem."""
+    """Seconds per design and sample, from up to ``n`` designs of one group (motors spread
+    over the catalogue's) on the median problem."""
     from .evaluate import evaluate_group
 
     traces = sorted(study.traces, key=lambda tr: tr.n)
     trace = traces[len(traces) // 2]
     springs: list[Any] = [s for s in space.springs if s is not None] or [None]
     spring = springs[len(springs) // 2]
-    brake = space.brakes[1] if len(space.brakes) > 1 else None
+    brakes: list[Any] = [b for b in space.brakes if b is not None] or [None]
+    brake = brakes[len(brakes) // 2]
     options = list(space.motors[1:]) or [None]
     pick = sorted({round(x) for x in np.linspace(0, len(options) - 1, min(n, len(options)))})
     motors = [options[i] for i in pick]
