@@ -76,20 +76,40 @@ def test_group_build_equals_the_problem_build(simple_parts):
     volts = motor.model_copy(update={"id": "v", "voltage_v": 1.0, "continuous_torque_nm": 1.0})
     capped = Transmission(id="cap", ratio=1.0, efficiency=1.0, max_output_torque_nm=0.5)
     geared = Transmission(id="g", ratio=2.0, efficiency=0.9)
+    heavy = motor.model_copy(update={"id": "j", "rotor_inertia_kg_m2": 2e-3})
+    lossy_brake = Transmission(
+        id="bg", ratio=1.5, efficiency=0.9, friction_nm=0.05, input_inertia_kg_m2=1e-4
+    )
+    heavy_volts = volts.model_copy(update={"id": "jv", "rotor_inertia_kg_m2": 5e-3})
+    omega[10:14] = 0.0  # at rest, where a motor's own demand sets the brake's sign
+    tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 2.0, n), dt=0.01)
     designs = [
         Design(spring=spring, brake=brake, motor=motor),
         Design(spring=spring, brake=brake, motor=volts),
         Design(spring=spring, brake=brake, motor=volts, transmission=capped),
         Design(spring=spring, brake=brake, motor=motor, transmission=geared),
         Design(spring=spring, brake=brake),
+        # a rotor inertia: the brake path's arrays with a demand of its own
+        Design(spring=spring, brake=brake, motor=heavy),
+        Design(spring=spring, brake=brake, motor=heavy_volts, transmission=capped),
+        # and behind a brake stage with friction and inertia (the brake's passive torque)
+        Design(spring=spring, brake=brake, motor=motor, brake_transmission=lossy_brake),
+        Design(spring=spring, brake=brake, motor=heavy, brake_transmission=lossy_brake),
     ]
-    for got, d in zip(build_group(designs, tr, 1e-3), designs, strict=True):
+    built = build_group(designs, tr, 1e-3)
+    # derived, not built: the brake path's arrays are the base's own
+    assert built[5].w is built[0].w and built[6].seg_a is built[0].seg_a
+    assert built[8].seg_a is built[7].seg_a and built[8].train.brake_passive_nm.any()
+    assert not np.array_equal(built[5].e, built[0].e)
+    for got, d in zip(built, designs, strict=True):
         want = AllocationProblem.build(d, tr, 1e-3)
         for f in dataclasses.fields(want):
             a, b = getattr(got, f.name), getattr(want, f.name)
             if f.name == "train":
                 assert np.array_equal(a.motor_passive_nm, b.motor_passive_nm)
+                assert np.array_equal(a.brake_passive_nm, b.brake_passive_nm)
                 assert a.motor_stage == b.motor_stage and a.brake_scale == b.brake_scale
+                assert a.motor_inertia_kg_m2 == b.motor_inertia_kg_m2
             elif f.name == "halves":
                 assert len(a) == len(b)
                 for ha, hb in zip(a, b, strict=True):

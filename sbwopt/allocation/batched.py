@@ -67,8 +67,8 @@ from ..components import Motor
 from ..design import Design
 from ..metrics import METRIC_NAMES, ON_CURRENT_A
 from ..trace import Trace
-from .drivetrain import Drivetrain, design_backlash_deg
-from .problem import AllocationProblem
+from .drivetrain import Drivetrain, design_backlash_deg, handwheel_accel_rad_s2
+from .problem import AllocationProblem, motor_bounds
 from .ratings import exceeds, motor_limits, rating_violations
 from .result import AllocationResult
 from .separable import (
@@ -1063,9 +1063,12 @@ def build_group(
     rotor inertia or stage friction, with the spring, brake and brake stage of
     an earlier such design, takes that design's demand, signs, weights and brake
     arrays; only its motor's cost coefficient and torque bounds (peak, voltage,
-    the stage's output limit) are its own.  Every other design is built by
-    ``AllocationProblem.build``.  Each problem equals the one
-    ``AllocationProblem.build`` gives.
+    the stage's output limit) are its own.  One with a rotor inertia J (and
+    otherwise the same) takes the weights and brake arrays too, with a demand
+    of its own: the passive torque J·α on its path, the signs at rest that
+    follow from that demand, and the output limit on u + J·α.  Every other
+    design is built by ``AllocationProblem.build``.  Each problem equals the
+    one ``AllocationProblem.build`` gives.
 
     Parameters
     ----------
@@ -1079,6 +1082,7 @@ def build_group(
     out: list[AllocationProblem | None] = [None] * len(designs)
     bases: list[AllocationProblem] = []
     derived: list[tuple[int, AllocationProblem]] = []  # (design, the base it shares)
+    inertial: list[tuple[int, AllocationProblem]] = []  # the same, with a rotor inertia
     for j, d in enumerate(designs):
         base = None
         if _simple_motor(d):
@@ -1089,8 +1093,14 @@ def build_group(
                 out[j] = base
                 continue
             derived.append((j, base))
+        elif _simple_motor(d, inertia=True) and (
+            base := next((b for b in bases if _same_brake_path(b.design, d)), None)
+        ):
+            inertial.append((j, base))
         else:
             out[j] = AllocationProblem.build(d, trace, pi_max_nm2)
+    for j, base in inertial:
+        out[j] = _with_rotor_inertia(base, designs[j], trace)
     if derived:
         # the interval on u = τ_e from the peak, voltage and output limits, every motor at once
         motors = [designs[j].motor for j, _ in derived]
@@ -1143,16 +1153,56 @@ def build_group(
     return [p for p in out if p is not None]
 
 
-def _simple_motor(d: Design) -> bool:
+def _simple_motor(d: Design, inertia: bool = False) -> bool:
     """Whether ``d``'s motor drives the handwheel as if directly: a stage of N = 1 and
-    η = 1, no friction and no inertia on the motor's path (p_M ≡ 0, u = τ_e)."""
+    η = 1, no friction and no inertia on the motor's path (p_M ≡ 0, u = τ_e); with
+    ``inertia``, the same but with an inertia (p_M = J·α)."""
     mo, st = d.motor, d.motor_stage
+    if mo is None:
+        return False
+    j = float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0))
     return (
-        mo is not None
-        and float(st.ratio) == 1.0
+        float(st.ratio) == 1.0
         and float(st.efficiency) == 1.0
         and st.friction_nm == 0.0
-        and float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0)) == 0.0
+        and ((j > 0.0) if inertia else (j == 0.0))
+    )
+
+
+def _with_rotor_inertia(base: AllocationProblem, d: Design, trace: Trace) -> AllocationProblem:
+    """The problem of ``d`` (:func:`_simple_motor` with ``inertia``) from ``base``, a
+    problem of the same spring, brake and brake stage without motor passive torque:
+    the arrays ``AllocationProblem.build`` computes, in its order of operations."""
+    mo, st = d.motor, d.motor_stage
+    assert mo is not None and base.train is not None, "a motor on a built brake path"
+    j = float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0))
+    omega = base.train.omega
+    p_m = np.zeros(omega.shape) + j * handwheel_accel_rad_s2(trace)
+    e = np.asarray(trace.torque_nm, float) - d.spring_rate_nm_per_rad * np.asarray(
+        trace.steer_angle_rad, float
+    )
+    if p_m.any():
+        e = e - p_m
+    if d.brake is not None and base.train.brake_passive_nm.any():
+        e = e - base.train.brake_passive_nm
+    moving = omega != 0.0
+    s = np.where(moving, np.sign(omega), np.where(e < 0, -1.0, 1.0))
+    train = replace(base.train, motor_stage=st, motor_passive_nm=p_m, motor_inertia_kg_m2=j)
+    lo, hi = motor_bounds(d, train, 1.0)
+    empty = lo > hi
+    return _derive(
+        base,
+        design=d,
+        e=e,
+        s=s,
+        t_lo=np.where(empty, 0.0, lo),
+        t_hi=np.where(empty, 0.0, hi),
+        alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
+        rms_limit_nm=mo.continuous_torque_nm,
+        motor_bounds_empty=empty,
+        train=train,
+        rho=1.0,
+        output_rms_limit_nm=st.continuous_output_torque_nm,
     )
 
 

@@ -55,6 +55,7 @@ __all__ = [
     "brake_table",
     "brake_envelope",
     "lower_convex_envelope",
+    "motor_bounds",
     "POLY5_TABLE_POINTS",
 ]
 
@@ -188,10 +189,8 @@ def _bounds_for(
     return lo, hi
 
 
-def _motor_bounds(
-    design: Design, train: Drivetrain, ratio: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The motor's interval on u where η = 1 (κ = 1, u = N·τ_e)."""
+def motor_bounds(design: Design, train: Drivetrain, ratio: float) -> tuple[np.ndarray, np.ndarray]:
+    """The motor's interval on u where η = 1 (κ = 1, u = N·τ_e), N·m per sample."""
     return _bounds_for(design, train, ratio, ratio)
 
 
@@ -322,7 +321,7 @@ class AllocationProblem:
             rms = mo.continuous_torque_nm
             out_rms = st.continuous_output_torque_nm
             if eta == 1.0:
-                lo, hi = _motor_bounds(design, train, ratio)
+                lo, hi = motor_bounds(design, train, ratio)
                 empty = lo > hi
                 lo = np.where(empty, 0.0, lo)
                 hi = np.where(empty, 0.0, hi)
