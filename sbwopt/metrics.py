@@ -180,6 +180,7 @@ def supply_energy_j(
     speed_rad_s: np.ndarray | None = None,
     drive_efficiency=1.0,
     standby_power_w=0.0,
+    copper_power_w: np.ndarray | None = None,
 ) -> np.ndarray:
     """Energy one drive draws from the supply over a trace, J.
 
@@ -207,6 +208,8 @@ def supply_energy_j(
         η_drive in (0, 1] (default 1).
     standby_power_w : float or ndarray
         P_standby, W (default 0).
+    copper_power_w : ndarray, optional
+        R·i², W, where the caller has it already (the same shape as the current).
 
     Returns
     -------
@@ -217,7 +220,7 @@ def supply_energy_j(
     r = np.asarray(resistance_ohm, float)
     if i.ndim == 2:
         r = r[..., None]
-    power = r * i * i
+    power = r * i * i if copper_power_w is None else copper_power_w
     if speed_rad_s is not None:
         ke = np.asarray(back_emf_v_s_per_rad, float)
         if i.ndim == 2:

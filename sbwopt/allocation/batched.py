@@ -65,10 +65,10 @@ import numpy as np
 
 from ..components import Motor
 from ..design import Design
-from ..metrics import METRIC_NAMES, ON_CURRENT_A
+from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
 from ..trace import Trace
 from .drivetrain import Drivetrain, design_backlash_deg, handwheel_accel_rad_s2
-from .problem import AllocationProblem, motor_bounds
+from .problem import AllocationProblem, brake_signs, motor_bounds, part_demand_nm
 from .ratings import exceeds, motor_limits, rating_violations
 from .result import AllocationResult
 from .separable import (
@@ -137,10 +137,9 @@ def _rows(idx: np.ndarray) -> np.ndarray | slice:
     return idx
 
 
-def _shares_arrays(p: AllocationProblem, ref: AllocationProblem, demand: bool = True) -> bool:
-    """Whether ``p`` has the demand (unless ``demand`` is False), signs, weights and
-    brake of ``ref``."""
-    keys = ("e", "s", "w", "m_lo", "seg_lo", "seg_hi", "seg_a", "seg_sigma")
+def _shares_arrays(p: AllocationProblem, ref: AllocationProblem) -> bool:
+    """Whether ``p`` has the signs, weights and brake of ``ref`` (its demand may be its
+    own: :class:`_Motors` carries one row per motor where they differ)."""
     return (
         p.n == ref.n
         and p.pi_max_nm2 == ref.pi_max_nm2
@@ -149,7 +148,7 @@ def _shares_arrays(p: AllocationProblem, ref: AllocationProblem, demand: bool = 
         and p.has_brake == ref.has_brake
         and all(
             getattr(p, k) is getattr(ref, k) or np.array_equal(getattr(p, k), getattr(ref, k))
-            for k in (keys if demand else keys[1:])
+            for k in ("s", "w", "m_lo", "seg_lo", "seg_hi", "seg_a", "seg_sigma")
         )
     )
 
@@ -952,9 +951,7 @@ def solve_group(
     )
     while cand:  # classes of problems that share their arrays (usually one)
         ref = problems[cand[0]]
-        same = [
-            k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref, demand=False)
-        ]
+        same = [k for k in cand if problems[k] is ref or _shares_arrays(problems[k], ref)]
         cand = [k for k in cand if k not in same]
         short: list[int] = []  # where the limit may put the budget out of reach
         known: dict[int, _Sol] = {}  # their least-error allocations, where solved already
@@ -1178,16 +1175,9 @@ def _with_rotor_inertia(base: AllocationProblem, d: Design, trace: Trace) -> All
     j = float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0))
     omega = base.train.omega
     p_m = np.zeros(omega.shape) + j * handwheel_accel_rad_s2(trace)
-    e = np.asarray(trace.torque_nm, float) - d.spring_rate_nm_per_rad * np.asarray(
-        trace.steer_angle_rad, float
-    )
-    if p_m.any():
-        e = e - p_m
-    if d.brake is not None and base.train.brake_passive_nm.any():
-        e = e - base.train.brake_passive_nm
-    moving = omega != 0.0
-    s = np.where(moving, np.sign(omega), np.where(e < 0, -1.0, 1.0))
     train = replace(base.train, motor_stage=st, motor_passive_nm=p_m, motor_inertia_kg_m2=j)
+    e = part_demand_nm(d, trace, train)
+    s = brake_signs(omega, e)
     lo, hi = motor_bounds(d, train, 1.0)
     empty = lo > hi
     return _derive(
@@ -1678,15 +1668,20 @@ def _metric_rows(
     p_m = i_m * i_m
     p_m *= r_m[:, None]
     e_m = _trapezoid_rows(p_m, dt)
-    drawn = ke_supply[:, None] * speed
-    drawn *= i_m
-    np.subtract(p_m, drawn, out=drawn)
-    np.maximum(drawn, 0.0, out=drawn)
-    duration = dt * max(n - 1, 0)
-    supply_m = _trapezoid_rows(drawn, dt) / eta_m + standby_m * duration
-    # the brake's supply power is its copper power (a coil returns none)
+    supply_m = supply_energy_j(
+        i_m,
+        r_m,
+        dt,
+        back_emf_v_s_per_rad=ke_supply,
+        speed_rad_s=speed,
+        drive_efficiency=eta_m,
+        standby_power_w=standby_m,
+        copper_power_w=p_m,
+    )
+    # the brake's supply power is its copper power (a coil returns none): the
+    # trapezoid of max(0, R·i²)/η plus the standby, from the copper energy
     e_b = r_b * _trapezoid_rows(i_b * i_b, dt)
-    supply_b = e_b / eta_b + standby_b * duration
+    supply_b = e_b / eta_b + standby_b * (dt * max(n - 1, 0))
     cols = {
         "pi_nm2": _row_dots(err, err) / n,
         "energy_j": e_m + e_b,

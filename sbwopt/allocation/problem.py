@@ -56,6 +56,8 @@ __all__ = [
     "brake_envelope",
     "lower_convex_envelope",
     "motor_bounds",
+    "part_demand_nm",
+    "brake_signs",
     "POLY5_TABLE_POINTS",
 ]
 
@@ -189,6 +191,24 @@ def _bounds_for(
     return lo, hi
 
 
+def part_demand_nm(design: Design, trace: Trace, train: Drivetrain) -> np.ndarray:
+    """e: what brake and motor must render per sample, N·m: the demand less the
+    spring's k·θ and the drivetrain's passive torques on the paths the design has."""
+    theta = np.asarray(trace.steer_angle_rad, float)
+    e = np.asarray(trace.torque_nm, float) - design.spring_rate_nm_per_rad * theta
+    if design.motor is not None and train.motor_passive_nm.any():
+        e = e - train.motor_passive_nm
+    if design.brake is not None and train.brake_passive_nm.any():
+        e = e - train.brake_passive_nm
+    return e
+
+
+def brake_signs(omega: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """s: the sign of the brake's torque per sample (±1): that of ω while the wheel
+    turns, that of the demand e at rest (+1 for e = 0); ``e`` may carry leading axes."""
+    return np.where(omega != 0.0, np.sign(omega), np.where(e < 0, -1.0, 1.0))
+
+
 def motor_bounds(design: Design, train: Drivetrain, ratio: float) -> tuple[np.ndarray, np.ndarray]:
     """The motor's interval on u where η = 1 (κ = 1, u = N·τ_e), N·m per sample."""
     return _bounds_for(design, train, ratio, ratio)
@@ -283,15 +303,10 @@ class AllocationProblem:
             )
         n = trace.n
         omega = np.asarray(trace.steer_rate_rad_s, float)
-        theta = np.asarray(trace.steer_angle_rad, float)
         train = drivetrain(design, trace)
-        e = np.asarray(trace.torque_nm, float) - design.spring_rate_nm_per_rad * theta
-        if design.motor is not None and train.motor_passive_nm.any():
-            e = e - train.motor_passive_nm
-        if design.brake is not None and train.brake_passive_nm.any():
-            e = e - train.brake_passive_nm
+        e = part_demand_nm(design, trace, train)
         moving = omega != 0.0
-        s = np.where(moving, np.sign(omega), np.where(e < 0, -1.0, 1.0))
+        s = brake_signs(omega, e)
         w = np.full(n, trace.dt_s)
         w[0] *= 0.5
         w[-1] *= 0.5

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from ..allocation.drivetrain import drivetrain, handwheel_accel_rad_s2
-from ..allocation.problem import brake_table
+from ..allocation.problem import brake_signs, brake_table, part_demand_nm
 from ..allocation.ratings import RATING_RTOL
 from ..design import Design
 from ..trace import Trace
@@ -90,13 +90,9 @@ def passive_residual_nm(design: Design, trace: Trace) -> np.ndarray:
         r*_i, N·m, per sample (module docstring).
     """
     train = drivetrain(design, trace)
-    theta = np.asarray(trace.steer_angle_rad, float)
-    e = np.asarray(trace.torque_nm, float) - design.spring_rate_nm_per_rad * theta
-    if design.motor is not None:
-        e = e - train.motor_passive_nm
+    e = part_demand_nm(design, trace, train)
     if design.brake is None:
         return e
-    e = e - train.brake_passive_nm
     tq, _ = brake_table(design.brake)
     lo, hi = float(tq[0]) * train.brake_scale, float(tq[-1]) * train.brake_scale
     return _brake_residual(e, train.omega, lo, hi)
@@ -104,9 +100,8 @@ def passive_residual_nm(design: Design, trace: Trace) -> np.ndarray:
 
 def _brake_residual(e: np.ndarray, omega: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """e − s·clip(s·e, m_lo, hi), along the last axis; ``e`` may carry leading axes."""
-    moving = omega != 0.0
-    s = np.where(moving, np.sign(omega), np.where(e < 0, -1.0, 1.0))
-    m_lo = np.where(moving, lo, 0.0)
+    s = brake_signs(omega, e)
+    m_lo = np.where(omega != 0.0, lo, 0.0)
     return e - s * np.clip(s * e, m_lo, hi)
 
 
