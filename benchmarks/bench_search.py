@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -103,16 +104,24 @@ def setup(folder: Path, n_springs: int, n_brakes: int, n_motors: int, strategy: 
     return study
 
 
-def run_command(study: Path, out: Path, workers: int | None) -> tuple[float, float, str]:
+def run_command(
+    study: Path, out: Path, workers: int | None, compiled: str | None = None
+) -> tuple[float, float, str]:
     """One ``sbwopt pareto`` run into ``out``: its wall time, the evaluation's time
-    (``summary.json`` ``timings_s.evaluation``, s) and the command's result line."""
+    (``summary.json`` ``timings_s.evaluation``, s) and the command's result line.
+    ``compiled``: ``SBWOPT_COMPILED`` for the run (on, off; None: the command's choice)."""
     flags = [] if workers is None else ["--workers", str(workers)]
+    env = dict(os.environ)
+    env.pop("SBWOPT_COMPILED", None)
+    if compiled is not None:
+        env["SBWOPT_COMPILED"] = compiled
     t0 = time.perf_counter()
     proc = subprocess.run(
         [sys.executable, "-m", "sbwopt", "pareto", str(study), "--out", str(out), *flags],
         capture_output=True,
         text=True,
         check=True,
+        env=env,
     )
     wall = time.perf_counter() - t0
     lines = proc.stdout.splitlines()
@@ -137,14 +146,23 @@ def time_command(study: Path, repeat: int, workers: int | None) -> tuple[float, 
 def per_design(folder: Path, repeat: int) -> None:
     """The evaluation's time per design-trace, heuristic against optimal, in-process.
 
-    Both studies run with ``--workers 1``, interleaved, ``repeat`` times each; the
-    time is the search's own ``timings_s.evaluation`` (no start-up, reading or report).
+    Both studies run with ``--workers 1``, interleaved, ``repeat`` times each, the
+    optimal one with the numpy loops and with the compiled ones (``SBWOPT_COMPILED``
+    off and on; the command's own choice for this size is numpy); the time is the
+    search's own ``timings_s.evaluation`` (no start-up, reading or report; the
+    compiled run's includes the 0.35 s of loading its loops).
     """
     studies = {s: setup(folder, 10, 6, 40, s) for s in ("heuristic", "optimal")}
-    evals: dict[str, list[float]] = {s: [] for s in studies}
+    runs = {
+        "heuristic": (studies["heuristic"], None),
+        "optimal, numpy loops": (studies["optimal"], "off"),
+        "optimal, compiled loops": (studies["optimal"], "on"),
+    }
+    evals: dict[str, list[float]] = {s: [] for s in runs}
     for k in range(repeat):
-        for s, study in studies.items():
-            evals[s].append(run_command(study, folder / f"out-per-{s}-{k}", 1)[1])
+        for j, (s, (study, comp)) in enumerate(runs.items()):
+            out = folder / f"out-per-{j}-{k}"
+            evals[s].append(run_command(study, out, 1, compiled=comp)[1])
     n = 3156 * 4
     med = {s: statistics.median(v) for s, v in evals.items()}
     print("| strategy | evaluation, in-process (s, median) | ms per design-trace | × heuristic |")

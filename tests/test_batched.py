@@ -410,23 +410,24 @@ def _least_error_every_segment(p):
     return np.take_along_axis(m_c, k, axis=1)[:, 0], np.take_along_axis(t_c, k, axis=1)[:, 0]
 
 
-@pytest.mark.parametrize("inertia", [False, True])
-@pytest.mark.parametrize("curve", ["saturating", "s-shaped"])
-def test_group_least_error_equals_each_design_alone(simple_parts, curve, inertia):
-    """The least-error split on the candidate segments only (a saturating map: the
-    energy rises past max(L, m_lo, s·T)), for a group (least_error_rows, with a
-    demand row per motor where rotor inertias differ) and design by design
-    (least_error), against the split tried on every segment: per sample the same
-    total torque and the same least energy."""
-    from sbwopt.allocation.separable import least_error, least_error_rows
-
+def least_error_group(
+    simple_parts, torque, inertia: bool, n: int = 80, rest_every: int = 0, current_a=None
+):
+    """Three motors (0.3, 0.6 and 1.5 N·m peak; with ``inertia`` rotor inertias 0, 3e-3
+    and 1e-2 kg·m²) on a 10 Ω brake of the curve ``torque`` at ``current_a`` (evenly
+    spaced up to 1 A by default), on a random trace of ``n`` samples (every ``rest_every``-th at rest):
+    the group's problems at a budget of 1e-3, and the trace."""
     spring, _, motor = simple_parts
-    torque = [0.1, 1.2, 1.8, 2.0] if curve == "saturating" else [0.1, 0.4, 1.6, 2.0]
     brake = MRBrake(
         id="b",
         coil_resistance_ohm=10.0,
         max_current_a=1.0,
-        curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": torque},
+        curve={
+            "current_a": np.linspace(0.0, 1.0, len(torque)).tolist()
+            if current_a is None
+            else current_a,
+            "torque_nm": torque,
+        },
         mass_kg=1.0,
         cost_usd=50.0,
     )
@@ -442,10 +443,26 @@ def test_group_least_error_equals_each_design_alone(simple_parts, curve, inertia
         for k, (pk, r, j) in enumerate([(0.3, 0.1, 0.0), (0.6, 0.4, 3e-3), (1.5, 0.05, 1e-2)])
     ]
     rng = np.random.default_rng(8)
-    n = 80
     omega = rng.normal(0.0, 2.0, n)
+    if rest_every:
+        omega[::rest_every] = 0.0
     tr = make_trace(np.cumsum(omega) * 0.01, omega, rng.normal(0.0, 3.0, n), dt=0.01)
-    problems = build_group([Design(spring=spring, brake=brake, motor=m) for m in motors], tr, 1e-3)
+    designs = [Design(spring=spring, brake=brake, motor=m) for m in motors]
+    return build_group(designs, tr, 1e-3), tr
+
+
+@pytest.mark.parametrize("inertia", [False, True])
+@pytest.mark.parametrize("curve", ["saturating", "s-shaped"])
+def test_group_least_error_equals_each_design_alone(simple_parts, curve, inertia):
+    """The least-error split on the candidate segments only (a saturating map: the
+    energy rises past max(L, m_lo, s·T)), for a group (least_error_rows, with a
+    demand row per motor where rotor inertias differ) and design by design
+    (least_error), against the split tried on every segment: per sample the same
+    total torque and the same least energy."""
+    from sbwopt.allocation.separable import least_error, least_error_rows
+
+    torque = [0.1, 1.2, 1.8, 2.0] if curve == "saturating" else [0.1, 0.4, 1.6, 2.0]
+    problems, tr = least_error_group(simple_parts, torque, inertia, current_a=[0.0, 0.3, 0.6, 1.0])
     assert np.array_equal(problems[0].e, problems[2].e) is not inertia
     m, t = least_error_rows(
         problems[0],

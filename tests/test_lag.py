@@ -515,10 +515,10 @@ def test_brake_lag_is_in_the_study_and_its_journal_fingerprint(tmp_path):
     from sbwopt.study.errors import StudyError
 
     off = load_study(_lag_study(tmp_path, "{strategy: heuristic}"))
-    assert off.config.allocation.brake_lag is False and _spec(off).brake_lag is False
+    assert off.config.allocation.brake_lag is False and _spec(off, 1).brake_lag is False
     key_off = _fingerprint(off)
     on = load_study(_lag_study(tmp_path, "{strategy: optimal, brake_lag: true}"))
-    assert _spec(on).brake_lag is True and _spec(on).strategy == "optimal"
+    assert _spec(on, 1).brake_lag is True and _spec(on, 1).strategy == "optimal"
     assert _fingerprint(on) != key_off
     # the same file read twice binds the same journal; only the setting differs here
     again = load_study(_lag_study(tmp_path, "{strategy: heuristic, brake_lag: false}"))

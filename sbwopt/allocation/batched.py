@@ -67,6 +67,7 @@ from ..components import Motor
 from ..design import Design
 from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
 from ..trace import Trace
+from . import compiled
 from .drivetrain import Drivetrain, design_backlash_deg, handwheel_accel_rad_s2
 from .problem import AllocationProblem, brake_signs, motor_bounds, part_demand_nm
 from .ratings import exceeds, motor_limits, rating_violations
@@ -186,6 +187,7 @@ class _Motors:
         self.per_motor = not same
         self.e_all = np.stack([p.e for p in problems]) if self.per_motor else p0.e[None, :]
         self.prepared = False
+        self._kernel: tuple | None = None
 
     def rows_e(self, rows) -> np.ndarray | slice:
         """The rows of the demand arrays for motors ``rows`` (all of one shared row)."""
@@ -348,7 +350,79 @@ class _Motors:
         per = self.p0.r_brake * ib**2 + self.alpha[idx, None] * t**2
         return per @ self.w_p
 
+    def _kernel_arrays(self) -> tuple:
+        """The pass arrays as the compiled loop takes them (built once per group)."""
+        if self._kernel is None:
+            a1 = self.n_off + self.n_one
+            one = np.ascontiguousarray(np.stack(self.one)) if self.n_one else np.zeros((6, 0))
+            if self.n > a1:
+                lo_i, hi_i, _, a, sig, wrss, wrsa = self.multi
+                multi = np.ascontiguousarray(
+                    np.stack([lo_i, hi_i, a, sig, wrss, wrsa, self.multi_off])
+                )
+                multi_seg = np.ascontiguousarray(self.multi_seg, np.int64)
+            else:
+                multi, multi_seg = np.zeros((7, 0, 1)), np.zeros((0, 1), np.int64)
+            self._kernel = (
+                np.ascontiguousarray(self.s_p, float),
+                np.ascontiguousarray(self.m_lo, float),
+                np.ascontiguousarray(np.broadcast_to(self.i_off, (self.n_off,)), float),
+                one,
+                np.ascontiguousarray(self.one_seg, np.int64),
+                multi,
+                multi_seg,
+                np.ascontiguousarray(self.wr.reshape(-1), float),
+                np.ascontiguousarray(self.key0, np.int64),
+            )
+        return self._kernel
+
     def step(self, idx: np.ndarray, mu: np.ndarray, model: bool = False) -> _Pass:
+        """One pass of the search (see :meth:`step_numpy`), by the compiled loop of
+        :mod:`sbwopt.allocation.kernels` where it is used."""
+        if not compiled.enabled():
+            return self.step_numpy(idx, mu, model)
+        from . import kernels
+
+        self.prepare()
+        s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = self._kernel_arrays()
+        q = mu / self.n
+        rows = _rows(idx)
+        wa = np.ascontiguousarray(self.wa[rows])
+        er = self.rows_e(rows)
+        e_p, se_p, r_off = self.e_p[er], self.se_p[er], self.r_off[er]
+        shape = wa.shape
+        model = model and self.piece_model
+        m, r, ib, d, t = (np.empty(shape) for _ in range(5))
+        ws = self.w_vals.size * self.n_seg
+        key = np.empty(shape if model else (1, 1), np.int64)
+        c = np.empty(shape if model else (1, 1))
+        sums = np.zeros((shape[0], 4 * ws) if model else (1, 1))
+        pi_sum, slope_sum = np.empty(shape[0]), np.empty(shape[0])
+        lo = np.ascontiguousarray(self.t_lo_p[rows])
+        hi = np.ascontiguousarray(self.t_hi_p[rows])
+        bad = kernels.unbounded_pass(
+            np.ascontiguousarray(q, float), wa, np.ascontiguousarray(e_p),
+            np.ascontiguousarray(se_p), np.ascontiguousarray(r_off), s_p, m_lo, i_off,
+            one, one_seg, multi, multi_seg, wr, key0, ws, model, self.n_off, self.n_one,
+            lo, hi, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
+        )  # fmt: skip
+        if bad:
+            qc = q[:, None]
+            kappa = qc / (wa + qc)
+            pi_, ii = np.nonzero((t < lo) | (t > hi))
+            pe = pi_ if self.per_motor else np.zeros_like(pi_)  # the pairs' rows of e_p
+            self._bounded_pairs(
+                qc, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d,
+                key if model else None, c if model else None, (e_p, r_off, pe),
+            )  # fmt: skip
+            kernels.pass_sums(r, t, d, key, c, model, pi_sum, slope_sum, sums)
+        pi = pi_sum / self.n
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = -2.0 * q * slope_sum / (self.n * pi)
+        out = sums.reshape(shape[0], 4, self.w_vals.size, self.n_seg) if model else None
+        return _Pass(m, t, ib, pi, np.where(pi > 0.0, slope, np.nan), out)
+
+    def step_numpy(self, idx: np.ndarray, mu: np.ndarray, model: bool = False) -> _Pass:
         """One pass of the search for motors ``idx`` at multipliers ``mu`` > 0.
 
         The per-sample minimisers of the Lagrangian
@@ -1653,52 +1727,39 @@ def _metric_rows(
             if t.motor_passive_nm.any():
                 tau_m[j] = u[j] + t.motor_passive_nm
     speed = ratio[:, None] * omega[None, :] if geared else omega[None, :]  # N·ω
-    # compute_metrics, with as few (designs × samples) arrays as the sums allow: a
-    # peak of a power is R·(peak current)², and a peak current the peak torque over
-    # K_t, the same floats as the peaks of those arrays (rounding is monotone)
-    sbw = tau_s + tau_b + tau_m
-    err = np.asarray(trace.torque_nm, float)[None, :] - sbw
-    peak_e = _abs_peak(tau_e)
-    peak_m = peak_e if tau_e is tau_m else _abs_peak(tau_m)
+    if compiled.enabled():
+        sums = _metric_sums(trace, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supply, ke, speed)
+    else:
+        sums = _metric_sums_numpy(
+            trace, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supply, ke, speed
+        )
+    peak_e, peak_m, peak_ib = sums["peak_em"], sums["peak_motor"], sums["peak_brake_current"]
     peak_im = peak_e / kt
-    peak_ib = _abs_peak(i_b)
-    sq_m = _row_dots(tau_m, tau_m)
+    sq_m = sums["sq_motor"]
     rms_m = np.sqrt(sq_m / n)
-    # the copper powers R·i², the motor's also in its supply power R·i² − K_e·N·ω·i
-    p_m = i_m * i_m
-    p_m *= r_m[:, None]
-    e_m = _trapezoid_rows(p_m, dt)
-    supply_m = supply_energy_j(
-        i_m,
-        r_m,
-        dt,
-        back_emf_v_s_per_rad=ke_supply,
-        speed_rad_s=speed,
-        drive_efficiency=eta_m,
-        standby_power_w=standby_m,
-        copper_power_w=p_m,
-    )
+    e_m = sums["motor_copper_j"]
+    supply_m = sums["motor_supply_j"] / eta_m + standby_m * (dt * max(n - 1, 0))
     # the brake's supply power is its copper power (a coil returns none): the
     # trapezoid of max(0, R·i²)/η plus the standby, from the copper energy
-    e_b = r_b * _trapezoid_rows(i_b * i_b, dt)
+    e_b = r_b * sums["brake_sq_current_a2s"]
     supply_b = e_b / eta_b + standby_b * (dt * max(n - 1, 0))
     cols = {
-        "pi_nm2": _row_dots(err, err) / n,
+        "pi_nm2": sums["sq_err"] / n,
         "energy_j": e_m + e_b,
         "supply_energy_j": supply_m + supply_b,
         "motor_energy_j": e_m,
         "brake_energy_j": e_b,
-        "peak_spring_torque_nm": np.broadcast_to(_abs_peak(tau_s), (k,)),
-        "peak_brake_torque_nm": np.broadcast_to(_abs_peak(tau_b), (k,)),
+        "peak_spring_torque_nm": sums["peak_spring"],
+        "peak_brake_torque_nm": sums["peak_brake"],
         "peak_motor_torque_nm": peak_m,
-        "peak_sbw_torque_nm": np.broadcast_to(_abs_peak(sbw), (k,)),
+        "peak_sbw_torque_nm": sums["peak_sbw"],
         "peak_brake_current_a": peak_ib,
         "peak_motor_current_a": peak_im,
         "peak_brake_power_w": r_b * (peak_ib * peak_ib),
         "peak_motor_power_w": r_m * (peak_im * peak_im),
         "rms_motor_torque_nm": rms_m,
-        "brake_on_pct": 100.0 * _count_beyond(i_b, ON_CURRENT_A) / n,
-        "motor_on_pct": 100.0 * _count_beyond(i_m, ON_CURRENT_A) / n,
+        "brake_on_pct": 100.0 * sums["brake_on"] / n,
+        "motor_on_pct": 100.0 * sums["motor_on"] / n,
         "cost_usd": cost,
         "mass_kg": mass,
         "backlash_deg": backlash,
@@ -1712,16 +1773,8 @@ def _metric_rows(
     if tau_e is tau_m:
         bad |= exceeds(rms_m, cont_nm)
     else:
-        rated = np.flatnonzero(np.isfinite(cont_nm))
-        rms_e = np.sqrt(_row_dots(tau_e[rated], tau_e[rated]) / n)
-        bad[rated] |= exceeds(rms_e, cont_nm[rated])
-    rated = np.flatnonzero(np.isfinite(volt_v))
-    if rated.size:
-        volts = (
-            r_m[rated, None] * i_m[rated]
-            - ke[rated, None] * np.broadcast_to(speed, i_m.shape)[rated]
-        )
-        bad[rated] |= exceeds(_abs_peak(volts), volt_v[rated])
+        bad |= exceeds(np.sqrt(sums["sq_em"] / n), cont_nm)
+    bad |= exceeds(sums["peak_volts"], volt_v)
     bad |= exceeds(peak_m, top)
     bad |= exceeds(rms_m, top_rms)  # the RMS of u + p_M
     bad |= has_brake & exceeds(peak_ib, i_max)
@@ -1732,6 +1785,57 @@ def _metric_rows(
         for j in np.flatnonzero(bad)
     }
     return values, sentences
+
+
+def _metric_sums(trace, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supply, ke, speed):
+    """The sums and peaks of :func:`_metric_rows`, by the compiled loop
+    (:func:`~sbwopt.allocation.kernels.metric_sums`), by name, one entry per design."""
+    from . import kernels
+
+    k, n = tau_m.shape
+    out = np.empty((k, len(kernels.METRIC_SUMS)))
+    c = np.ascontiguousarray
+    kernels.metric_sums(
+        c(np.asarray(trace.torque_nm, float)), c(tau_s), c(tau_b), c(tau_m), c(tau_e), c(i_m),
+        c(i_b), c(r_m), c(ke_supply), c(ke), c(speed), float(trace.dt_s), ON_CURRENT_A, out,
+    )  # fmt: skip
+    return dict(zip(kernels.METRIC_SUMS, out.T, strict=True))
+
+
+def _metric_sums_numpy(trace, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supply, ke, speed):
+    """:func:`_metric_sums` as numpy arrays (designs × samples), with as few of them as
+    the sums allow: a peak of a power is R·(peak current)² and a peak current the
+    peak torque over K_t, the same floats as the peaks of those arrays (rounding is
+    monotone), and the squares' sums are row dot products."""
+    k, n = tau_m.shape
+    dt = trace.dt_s
+    sbw = tau_s + tau_b + tau_m
+    err = np.asarray(trace.torque_nm, float)[None, :] - sbw
+    peak_e = _abs_peak(tau_e)
+    # the copper powers R·i², the motor's also in its supply power R·i² − K_e·N·ω·i
+    p_m = i_m * i_m
+    p_m *= r_m[:, None]
+    supply = supply_energy_j(
+        i_m, r_m, dt, back_emf_v_s_per_rad=ke_supply, speed_rad_s=speed, copper_power_w=p_m
+    )
+    volts = r_m[:, None] * i_m - ke[:, None] * np.broadcast_to(speed, i_m.shape)
+    return {
+        "sq_err": _row_dots(err, err),
+        "peak_sbw": _abs_peak(sbw),
+        "peak_spring": np.broadcast_to(_abs_peak(tau_s), (k,)),
+        "peak_brake": _abs_peak(tau_b),
+        "peak_em": peak_e,
+        "peak_motor": peak_e if tau_e is tau_m else _abs_peak(tau_m),
+        "peak_brake_current": _abs_peak(i_b),
+        "sq_motor": _row_dots(tau_m, tau_m),
+        "sq_em": _row_dots(tau_e, tau_e),
+        "motor_copper_j": _trapezoid_rows(p_m, dt),
+        "motor_supply_j": supply,
+        "brake_sq_current_a2s": _trapezoid_rows(i_b * i_b, dt),
+        "brake_on": _count_beyond(i_b, ON_CURRENT_A),
+        "motor_on": _count_beyond(i_m, ON_CURRENT_A),
+        "peak_volts": _abs_peak(volts),
+    }
 
 
 def _part_values(d: Design, mo: Motor) -> tuple[float, ...]:

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import compiled
 from .problem import AllocationProblem
 from .ratings import exceeds
 
@@ -530,10 +531,12 @@ def least_error_rows(
     first least value as over every segment.  Every segment stays a candidate
     where the map falls somewhere.
     """
+    alpha = np.asarray(alpha, float)
+    if compiled.enabled():
+        return _least_error_compiled(p0, t_lo, t_hi, alpha, e)
     b_lo = np.where(p0.s > 0, p0.m_lo, -p0.m_hi)
     b_hi = np.where(p0.s > 0, p0.m_hi, -p0.m_lo)
     total = np.clip(p0.e if e is None else e, b_lo + t_lo, b_hi + t_hi)
-    alpha = np.asarray(alpha, float)
     alpha = np.broadcast_to(alpha[:, None] if alpha.ndim == 1 else alpha, total.shape)
     ends = _least_error_ends(p0, total, t_lo, t_hi)
     if ends is None:
@@ -573,14 +576,42 @@ def least_error_rows(
     return m, t
 
 
+def _least_error_compiled(p0: AllocationProblem, t_lo, t_hi, alpha, e):
+    """:func:`least_error_rows` by the compiled loop (the same allocations)."""
+    from . import kernels
+
+    t_lo = np.ascontiguousarray(t_lo, float)
+    t_hi = np.ascontiguousarray(t_hi, float)
+    e = np.asarray(p0.e if e is None else e, float)
+    e = np.ascontiguousarray(e if e.ndim == 2 else e[None, :])
+    alpha = np.ascontiguousarray(
+        np.broadcast_to(alpha[:, None] if alpha.ndim == 1 else alpha, t_lo.shape)
+    )
+    m, t = np.empty(t_lo.shape), np.empty(t_lo.shape)
+    kernels.least_error_split(
+        e, t_lo, t_hi, alpha, np.ascontiguousarray(p0.s, float),
+        np.ascontiguousarray(np.broadcast_to(p0.m_lo, (p0.n,)), float), float(p0.m_hi),
+        float(p0.r_brake), np.ascontiguousarray(p0.seg_a, float),
+        np.ascontiguousarray(p0.seg_sigma, float), np.ascontiguousarray(p0.seg_lo, float),
+        np.ascontiguousarray(p0.seg_hi, float), not _rising_map(p0), m, t,
+    )  # fmt: skip
+    return m, t
+
+
+def _rising_map(p0: AllocationProblem) -> bool:
+    """Whether the brake's current rises with torque (non-negative, non-decreasing,
+    continuous between segments): only then may the least-error split skip segments."""
+    cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
+    cur_hi = p0.seg_a + p0.seg_sigma * p0.seg_hi
+    rising = np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)
+    return bool(p0.seg_lo.size >= 2 and rising and np.all(cur_hi[:-1] <= cur_lo[1:] + 1e-12))
+
+
 def _least_error_ends(p0: AllocationProblem, total, t_lo, t_hi):
     """The first and last candidate segment of :func:`least_error_rows` per motor and
     sample (indices into the map's segments), or None for every segment."""
     n_seg = p0.seg_lo.size
-    cur_lo = p0.seg_a + p0.seg_sigma * p0.seg_lo
-    cur_hi = p0.seg_a + p0.seg_sigma * p0.seg_hi
-    rising = np.all(p0.seg_sigma >= 0.0) and np.all(cur_lo >= -1e-12)
-    if n_seg < 2 or not (rising and np.all(cur_hi[:-1] <= cur_lo[1:] + 1e-12)):
+    if not _rising_map(p0):
         return None  # a map that falls somewhere: every segment stays
     s = p0.s
     # m within s·[T − hi, T − lo] and [m_lo, T_b]: its least value L, and P

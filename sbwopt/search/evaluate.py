@@ -57,7 +57,7 @@ from typing import Any, Literal, TypedDict
 
 import numpy as np
 
-from ..allocation import allocate, allocate_optimal
+from ..allocation import allocate, allocate_optimal, compiled
 from ..allocation.batched import GroupRows, allocate_optimal_group
 from ..allocation.drivetrain import design_backlash_deg, handwheel_accel_rad_s2, rendered_demand
 from ..allocation.heuristic import heuristic_result, passive_share
@@ -105,6 +105,8 @@ class AllocationSpec:
     brake_lag: bool = False
     handwheel_inertia_kg_m2: float = 0.0
     minimise: Literal["energy_j", "supply_energy_j"] = "energy_j"
+    #: the fast path's compiled loops (:mod:`sbwopt.allocation.compiled`) or numpy's
+    compiled: bool = True
 
 
 @dataclass(frozen=True)
@@ -802,7 +804,8 @@ def evaluate_group(
             "give a budget in (N·m)², e.g. 1e-3",
         )
     designs = [design_of(spring, brake, motor) for _, motor in pairs]
-    return _optimal_group(pairs, designs, traces, weights, spec, budget, lagged, progress)
+    with compiled.using(spec.compiled):
+        return _optimal_group(pairs, designs, traces, weights, spec, budget, lagged, progress)
 
 
 class _Rows:

@@ -538,7 +538,7 @@ def preflight(
         n_workers = int(ex.workers)
     else:
         n_workers = min(2, os.cpu_count() or 1)
-    spec = _spec(study)
+    spec = _spec(study, len(space))
     samples = int(sum(tr.n for tr in study.traces))
     per_sample, timed = _timing(study, space, spec) if timing else (None, 0)
     estimate = None

@@ -41,6 +41,7 @@ import pandas as pd
 
 from .. import __version__
 from .._validation import excerpt
+from ..allocation import compiled
 from ..errors import InputFileError, UsageError
 from ..reference import NO_REFERENCES
 from .compare import comparable, objective_floors
@@ -74,7 +75,10 @@ __all__ = [
 SOLVER_FAILED = "solver_failed"
 
 
-def _spec(study) -> AllocationSpec:
+def _spec(study, n_designs: int) -> AllocationSpec:
+    """The study's allocation settings, for a space of ``n_designs`` designs: the
+    compiled loops only where they repay their start-up
+    (:func:`~sbwopt.allocation.compiled.for_search`)."""
     a = study.config.allocation
     if a.strategy == "heuristic":
         return AllocationSpec(
@@ -87,11 +91,12 @@ def _spec(study) -> AllocationSpec:
         brake_lag=a.brake_lag,
         handwheel_inertia_kg_m2=a.handwheel_inertia_kg_m2,
         minimise=a.minimise or "energy_j",
+        compiled=compiled.for_search(n_designs * len(study.traces)),
     )
 
 
 #: packages whose version can change the numbers of an evaluation
-_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "cvxpy", "clarabel")
+_NUMERIC_PACKAGES = ("numpy", "scipy", "casadi", "cvxpy", "clarabel", "numba")
 
 
 def _code_identity() -> list[str]:
@@ -340,7 +345,6 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
     from .space import DesignSpace
 
     t_start = time.perf_counter()
-    spec = _spec(study)
     ex_cfg = study.config.executor
     if scheduler is None and workers is None and ex_cfg is not None:
         if ex_cfg.kind == "dask":
@@ -348,6 +352,7 @@ def _search(study, out: Path | None, workers, scheduler, progress_stream) -> Sea
         else:
             workers = ex_cfg.workers
     space = DesignSpace.from_study(study)
+    spec = _spec(study, len(space))
     key = _fingerprint(study)
     objectives = list(study.objectives)
     floors = objective_floors(study, objectives)

@@ -1,0 +1,81 @@
+"""Whether the fast path's hot loops run compiled (:mod:`sbwopt.allocation.kernels`).
+
+The batched search's passes and the least-error split have two implementations
+that give the same allocations: numpy array expressions (the reference) and
+loops compiled by numba, about three times faster (docs/benchmarks.md).  A
+process's first compiled call costs about 0.35 s (numba's start-up and the
+load of the cached machine code; the first call on a machine compiles, about
+1.3 s), paid by every worker process, so a search uses them only from
+:data:`MIN_DESIGN_TRACES` design-traces on (:func:`for_search`; the environment
+variable ``SBWOPT_COMPILED`` = ``on`` or ``off`` overrides that); the library
+uses them by default.  :func:`using` runs a block with either (the tests
+compare the two).  Without numba installed the numpy loops are used.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from ..errors import UsageError
+
+__all__ = ["MIN_DESIGN_TRACES", "available", "enabled", "for_search", "using", "disabled"]
+
+#: a search of fewer design-traces keeps the numpy loops.  Measured on 2 workers
+#: (docs/benchmarks.md): 12,624 design-traces 3.8 s with numpy against 4.1 s
+#: compiled, 17,268 (the real-parts study) 6.0 s against 6.1 s, 121,208 18.1 s
+#: against 14.3 s; the loops save about 0.035 ms of the whole command per
+#: design-trace against some 0.6 s of start-up (the parent's and the workers')
+MIN_DESIGN_TRACES = 20_000
+
+#: the environment variable that overrides the search's choice: auto, on or off
+ENV_VAR = "SBWOPT_COMPILED"
+
+_AVAILABLE = importlib.util.find_spec("numba") is not None
+_ENABLED = _AVAILABLE
+
+
+def available() -> bool:
+    """Whether numba is installed (the compiled loops can be used)."""
+    return _AVAILABLE
+
+
+def for_search(n_design_traces: int) -> bool:
+    """Whether a search of ``n_design_traces`` design-traces uses the compiled loops.
+
+    From :data:`MIN_DESIGN_TRACES` on, unless ``SBWOPT_COMPILED`` says ``on`` or
+    ``off`` (``auto``, or unset, for this rule).
+    """
+    choice = os.environ.get(ENV_VAR, "auto").strip().lower()
+    if choice not in ("auto", "on", "off"):
+        raise UsageError(
+            f"{ENV_VAR} must be auto, on or off, got {choice!r}",
+            ENV_VAR,
+            f"unset {ENV_VAR} or give it one of those values",
+        )
+    if choice == "auto":
+        return _AVAILABLE and n_design_traces >= MIN_DESIGN_TRACES
+    return _AVAILABLE and choice == "on"
+
+
+def enabled() -> bool:
+    """Whether the compiled loops are used now."""
+    return _ENABLED
+
+
+@contextmanager
+def using(compiled: bool) -> Iterator[None]:
+    """Run a block with the compiled loops (where numba is installed) or the numpy ones."""
+    global _ENABLED
+    before, _ENABLED = _ENABLED, bool(compiled) and _AVAILABLE
+    try:
+        yield
+    finally:
+        _ENABLED = before
+
+
+def disabled():
+    """Run a block with the numpy implementations (``using(False)``)."""
+    return using(False)

@@ -1,0 +1,369 @@
+"""Compiled loops of the batched fast path: one pass over motors × samples.
+
+:meth:`sbwopt.allocation.batched._Motors.step` solves, for each motor of a
+chunk at its multiplier μ, every sample's Lagrangian with the motor unbounded
+and then re-solves the (motor, sample) pairs whose torque left its bounds.  As
+numpy, the first part is some 35 array operations per motor and sample, each
+reading and writing memory; here it is one loop that keeps a sample's numbers
+in registers and writes only what the search keeps (the minimisers, the brake
+current, the residual's rate and the piece model's entries) and the per-motor
+sums (PI, its slope, the piece model).
+
+The loops compute the same floating-point operations in the same order as the
+numpy code of ``_Motors.step`` (the tests check the arrays for equality); only
+the sums over samples are taken in order rather than pairwise, which changes
+the PI and its slope by a few units in the last place.
+
+The kernels are compiled by numba on first use and cached next to this file
+(or in numba's cache folder where that is not writable), so a process pays the
+compilation once per machine and a load of about 0.2 s after that.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+__all__ = ["unbounded_pass", "pass_sums", "least_error_split"]
+
+#: numpy's floating-point semantics (inf and NaN, no ZeroDivisionError), no fast-math
+_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@nb.njit(inline="always")
+def _max(a, b):
+    """``np.maximum`` of two floats (NaN wins, the first of two equal values)."""
+    return a if (a >= b or a != a) else b
+
+
+@nb.njit(inline="always")
+def _min(a, b):
+    """``np.minimum`` of two floats (NaN wins, the first of two equal values)."""
+    return a if (a <= b or a != a) else b
+
+
+@nb.njit(inline="always")
+def _search_left(a, x):
+    """``np.searchsorted(a, x, side="left")``: how many entries of sorted ``a`` are < x."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@nb.njit(inline="always")
+def _search_right(a, x):
+    """``np.searchsorted(a, x, side="right")``: how many entries of sorted ``a`` are <= x."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] <= x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@_jit
+def unbounded_pass(
+    q, wa, e_p, se_p, r_off, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0,
+    ws, model, n_off, n_one, t_lo, t_hi, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
+):  # fmt: skip
+    """One pass with the motor unbounded, in place; returns how many pairs left their bounds.
+
+    Parameters (samples in the search's order; ``k`` motors of the chunk)
+    ----------
+    q : (k,) μ/n per motor.
+    wa : (k, n) w·α per motor and sample.
+    e_p, se_p : (k or 1, n) the demand e and s·e; ``r_off`` (k or 1, n_off) e − s·m_lo
+        at the drag.
+    s_p, m_lo : (n,) the brake's sign and drag; ``i_off`` (n_off,) its current at the drag.
+    one : (6, n_one) the one candidate segment's start, end, a, σ, wr·σ², wr·σ·a;
+        ``one_seg`` (n_one,) its index.
+    multi : (7, n_multi, width) start, end, a, σ, wr·σ², wr·σ·a and 0 or inf (a
+        column a sample does not use) of the candidates; ``multi_seg`` their indices.
+    wr : (n,) w·R_b.
+    key0 : (n,) the piece model's key with the motor free and the brake at a knot;
+        ``ws`` the keys per kind; ``model`` whether to fill ``key``, ``c``, ``sums``.
+    n_off, n_one : the samples at the drag and with one candidate.
+    t_lo, t_hi : (k, n) the motor's bounds.
+    m, r, ib, d, t, key, c : (k, n) outputs: brake magnitude, residual e − s·m, brake
+        current, −(dρ/dq)/ρ, motor torque κ·r, the piece model's key and constant.
+    pi_sum, slope_sum : (k,) outputs: Σ (r − t)² and Σ (r − t)²·d.
+    sums : (k, 4·ws) output: Σ c² per key (``model`` only).
+
+    Where a pair left its bounds its entries are the unbounded motor's and the
+    sums count them as such: the caller re-solves those pairs and takes the
+    sums again (:func:`pass_sums`).
+    """
+    nk, n = wa.shape
+    per = e_p.shape[0] > 1
+    a1 = n_off + n_one
+    width = multi.shape[2]
+    bad = 0
+    for k in range(nk):
+        ke = k if per else 0
+        qk = q[k]
+        acc_pi = 0.0
+        acc_sl = 0.0
+        for i in range(n):
+            w_a = wa[k, i]
+            inv = 1.0 / (w_a + qk)
+            kap = qk * inv
+            if i < n_off:  # the brake at its drag
+                mm = m_lo[i]
+                rr = r_off[ke, i]
+                cur = i_off[i]
+                dd = inv
+                kk = key0[i]
+                cc = rr
+            else:
+                ratio = w_a * inv
+                beta = w_a * kap
+                if i < a1:  # one candidate segment
+                    j = i - n_off
+                    lo = one[0, j]
+                    hi = one[1, j]
+                    den = one[4, j] + beta
+                    mm = beta * se_p[ke, i]
+                    mm -= one[5, j]
+                    mm /= den
+                    free = mm > lo and mm < hi
+                    mm = _min(_max(mm, lo), hi)
+                    cur = one[2, j] + one[3, j] * mm
+                    seg = one_seg[j]
+                else:  # the first least value over the candidates
+                    j = i - a1
+                    best = np.inf
+                    mm = 0.0
+                    cur = 0.0
+                    den = 1.0
+                    col = 0
+                    for h in range(width):
+                        den_h = multi[4, j, h] + beta
+                        m_h = beta * se_p[ke, i] - multi[5, j, h]
+                        m_h /= den_h
+                        m_h = _min(_max(m_h, multi[0, j, h]), multi[1, j, h])
+                        r_h = e_p[ke, i] - s_p[i] * m_h
+                        cur_h = multi[2, j, h] + multi[3, j, h] * m_h
+                        f = wr[i] * cur_h * cur_h
+                        f += (beta * r_h) * r_h
+                        f += multi[6, j, h]
+                        if h == 0 or f < best:
+                            best = f
+                            mm = m_h
+                            cur = cur_h
+                            den = den_h
+                            col = h
+                    free = mm > multi[0, j, col] and mm < multi[1, j, col]
+                    seg = multi_seg[j, col]
+                rr = e_p[ke, i] - s_p[i] * mm
+                x = ratio * ratio
+                x /= den
+                dd = inv + x if free else inv + 0.0
+                kk = key0[i] + ws + seg if free else key0[i]
+                cc = rr * den if free else rr
+            tt = kap * rr
+            m[k, i] = mm
+            r[k, i] = rr
+            ib[k, i] = _max(cur, 0.0)
+            d[k, i] = dd
+            t[k, i] = tt
+            if tt < t_lo[k, i] or tt > t_hi[k, i]:
+                bad += 1
+            res = rr - tt
+            res *= res
+            acc_pi += res
+            acc_sl += res * dd
+            if model:
+                key[k, i] = kk
+                c[k, i] = cc
+                sums[k, kk] += cc * cc
+        pi_sum[k] = acc_pi
+        slope_sum[k] = acc_sl
+    return bad
+
+
+@_jit
+def pass_sums(r, t, d, key, c, model, pi_sum, slope_sum, sums):
+    """Σ (r − t)², Σ (r − t)²·d and the piece model's Σ c² per key, per motor, in place."""
+    nk, n = r.shape
+    for k in range(nk):
+        acc_pi = 0.0
+        acc_sl = 0.0
+        for i in range(n):
+            res = r[k, i] - t[k, i]
+            res *= res
+            acc_pi += res
+            acc_sl += res * d[k, i]
+        pi_sum[k] = acc_pi
+        slope_sum[k] = acc_sl
+        if model:
+            for h in range(sums.shape[1]):
+                sums[k, h] = 0.0
+            for i in range(n):
+                sums[k, key[k, i]] += c[k, i] * c[k, i]
+
+
+@_jit
+def least_error_split(
+    e, t_lo, t_hi, alpha, s, m_lo, m_hi, r_brake, seg_a, seg_sigma, seg_lo, seg_hi,
+    every, m_out, t_out,
+):  # fmt: skip
+    """The least-error allocation of motors × samples, in place: per pair the demand
+    clipped to what brake and motor can add, split for least energy.
+
+    ``e`` (k or 1, n) the demand; ``t_lo``, ``t_hi``, ``alpha`` (k, n) the motor's
+    bounds and cost coefficient; ``s``, ``m_lo`` (n,) the brake's sign and least
+    magnitude, ``m_hi`` its largest, ``r_brake`` its coil resistance; ``seg_*`` its
+    map's segments (current a + σ·m on [start, end]).  With ``every`` each segment
+    is tried; otherwise only those from the one that holds the least magnitude
+    the motor's bounds allow to the last that starts at or below max(that,
+    m_lo, s·T) (a rising map: the split's energy cannot fall above it), as
+    :func:`sbwopt.allocation.separable.least_error_rows` takes them.  The first
+    least value is kept, as ``np.argmin`` takes it.
+    """
+    nk, n = t_lo.shape
+    per = e.shape[0] > 1
+    n_seg = seg_lo.size
+    for k in range(nk):
+        ke = k if per else 0
+        for i in range(n):
+            si = s[i]
+            lo, hi = t_lo[k, i], t_hi[k, i]
+            if si > 0:
+                b_lo, b_hi = m_lo[i], m_hi
+            else:
+                b_lo, b_hi = -m_hi, -m_lo[i]
+            tot = _min(_max(e[ke, i], b_lo + lo), b_hi + hi)
+            al = alpha[k, i]
+            x1 = si * (tot - hi)
+            x2 = si * (tot - lo)
+            if every:
+                first, last = 0, n_seg - 1
+            else:
+                low = _max(_min(x1, x2), m_lo[i])
+                top = _max(low, _max(m_lo[i], si * tot))
+                first = min(max(_search_left(seg_hi, low), 0), n_seg - 1)
+                last = min(max(_search_right(seg_lo, top) - 1, 0), n_seg - 1)
+                last = max(last, first)
+            best = np.inf
+            bm = 0.0
+            bt = 0.0
+            for h in range(first, last + 1):
+                sl = _max(seg_lo[h], m_lo[i])
+                sh = _min(seg_hi[h], m_hi)
+                lo_i = _max(sl, _min(x1, x2))
+                hi_i = _min(sh, _max(x1, x2))
+                valid = lo_i <= hi_i + 1e-12
+                hi_i = _max(hi_i, lo_i)
+                sig, a = seg_sigma[h], seg_a[h]
+                den = r_brake * sig * sig + al
+                if den > 0:
+                    m_star = (al * si * tot - r_brake * sig * a) / den
+                else:
+                    m_star = lo_i
+                m_c = _min(_max(m_star, lo_i), hi_i)
+                t_c = _min(_max(tot - si * m_c, lo), hi)
+                cur = a + sig * m_c
+                f = r_brake * cur * cur + al * t_c * t_c if valid else np.inf
+                if h == first or f < best:
+                    best, bm, bt = f, m_c, t_c
+            m_out[k, i] = bm
+            t_out[k, i] = bt
+
+
+#: the columns of :func:`metric_sums`
+METRIC_SUMS = (
+    "sq_err", "peak_sbw", "peak_spring", "peak_brake", "peak_em", "peak_motor",
+    "peak_brake_current", "sq_motor", "sq_em", "motor_copper_j", "motor_supply_j",
+    "brake_sq_current_a2s", "brake_on", "motor_on", "peak_volts",
+)  # fmt: skip
+
+
+@_jit
+def metric_sums(
+    torque, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supply, ke_volt, speed, dt, on_a, out
+):  # fmt: skip
+    """The sums and peaks of a group's metric rows, one pass per design, in place.
+
+    ``torque`` (n,) the demand; ``tau_s`` (k or 1, n) the spring's torque;
+    ``tau_b``, ``tau_m``, ``tau_e``, ``i_m``, ``i_b`` (k, n) the brake's and the
+    motor path's torques, the motor's electromagnetic torque and current and the
+    brake's current; ``r_m``, ``ke_supply``, ``ke_volt`` (k,) the winding resistance
+    and the back-EMF constants of the supply and of the voltage check; ``speed``
+    (k or 1, n) the motor's shaft speed; ``dt`` the step; ``on_a`` the current
+    above which a part counts as on.  ``out`` (k, len(METRIC_SUMS)): Σ err², the
+    peaks |τ_sbw|, |τ_s|, |τ_b|, |τ_e|, |τ_m|, |i_b|, Σ τ_m², Σ τ_e², the
+    trapezoids of R·i_m² and of max(0, R·i_m² − K_e·ω_m·i_m), that of i_b², the
+    counts of |i_b| and |i_m| above ``on_a``, and the peak |R·i_m − K_e·ω_m|.
+    NaN and inf propagate as in numpy's reductions.
+    """
+    nk, n = tau_m.shape
+    per_s = tau_s.shape[0] > 1
+    per_w = speed.shape[0] > 1
+    for k in range(nk):
+        ks = k if per_s else 0
+        kw = k if per_w else 0
+        r = r_m[k]
+        kes = ke_supply[k]
+        kev = ke_volt[k]
+        sq_err = 0.0
+        p_sbw = p_s = p_b = p_e = p_m = p_ib = p_v = 0.0
+        sq_m = sq_e = 0.0
+        cu_sum = sup_sum = ib_sum = 0.0
+        cu_0 = cu_n = sup_0 = sup_n = ib_0 = ib_n = 0.0
+        on_b = on_m = 0
+        for i in range(n):
+            ts, tb, tm, te = tau_s[ks, i], tau_b[k, i], tau_m[k, i], tau_e[k, i]
+            im, ib = i_m[k, i], i_b[k, i]
+            sbw = ts + tb
+            sbw += tm
+            err = torque[i] - sbw
+            sq_err += err * err
+            p_sbw = _max(p_sbw, abs(sbw))
+            p_s = _max(p_s, abs(ts))
+            p_b = _max(p_b, abs(tb))
+            p_e = _max(p_e, abs(te))
+            p_m = _max(p_m, abs(tm))
+            p_ib = _max(p_ib, abs(ib))
+            sq_m += tm * tm
+            sq_e += te * te
+            cu = im * im
+            cu *= r
+            sup = _max(cu - kes * speed[kw, i] * im, 0.0)
+            ib2 = ib * ib
+            cu_sum += cu
+            sup_sum += sup
+            ib_sum += ib2
+            if i == 0:
+                cu_0, sup_0, ib_0 = cu, sup, ib2
+            if i == n - 1:
+                cu_n, sup_n, ib_n = cu, sup, ib2
+            if ib > on_a or ib < -on_a:
+                on_b += 1
+            if im > on_a or im < -on_a:
+                on_m += 1
+            p_v = _max(p_v, abs(r * im - kev * speed[kw, i]))
+        out[k, 0] = sq_err
+        out[k, 1] = p_sbw
+        out[k, 2] = p_s
+        out[k, 3] = p_b
+        out[k, 4] = p_e
+        out[k, 5] = p_m
+        out[k, 6] = p_ib
+        out[k, 7] = sq_m
+        out[k, 8] = sq_e
+        if n >= 2:
+            out[k, 9] = dt * (cu_sum - 0.5 * (cu_0 + cu_n))
+            out[k, 10] = dt * (sup_sum - 0.5 * (sup_0 + sup_n))
+            out[k, 11] = dt * (ib_sum - 0.5 * (ib_0 + ib_n))
+        else:
+            out[k, 9] = out[k, 10] = out[k, 11] = 0.0
+        out[k, 12] = on_b
+        out[k, 13] = on_m
+        out[k, 14] = p_v
