@@ -50,7 +50,7 @@ def _close(a, b, rel=1e-12):
 def test_a_compiled_pass_equals_the_numpy_pass(case, log_mu):
     """Random groups (saturating and non-convex maps, drag, motors at their bounds, rotor
     inertias) at multipliers from 1e-8 to 1e12: the same minimisers, torques, currents
-    and piece-model sums, the same PI and slope to 1e-12."""
+    and piece-model sums, the same PI and slope to 1e-12, the same piece-model roots."""
     designs, tr, budget, _ = case
     for problems in _classes(designs, tr, budget):
         g = _Motors(problems)
@@ -70,6 +70,13 @@ def test_a_compiled_pass_equals_the_numpy_pass(case, log_mu):
                 assert got.sums is None
             else:
                 _close(got.sums, want.sums)
+                # the piece model's roots from the same sums: the same motors have one,
+                # at the same log μ to 1e-9 (each loop stops where its own Newton settles)
+                r_got = g.piece_roots(want.sums, idx, mu, want.pi)
+                r_want = g.piece_roots_numpy(want.sums, idx, mu, want.pi)
+                assert np.array_equal(np.isnan(r_got), np.isnan(r_want))
+                ok = ~np.isnan(r_want)
+                assert np.all(np.abs(r_got[ok] - r_want[ok]) <= 1e-9)
 
 
 def test_compiled_pass_covers_every_kind_of_sample(simple_parts):

@@ -538,6 +538,25 @@ class _Motors:
         return _Pass(m, t, ib, pi, np.where(pi > 0.0, slope, np.nan), sums)
 
     def piece_roots(self, sums, idx, mu, pi0) -> np.ndarray:
+        """:meth:`piece_roots_numpy`, by the compiled loop where it is used
+        (:func:`~sbwopt.allocation.kernels.piece_roots`: each motor's Newton steps
+        stop where its own settle, so its root may differ in the last places)."""
+        if not compiled.enabled():
+            return self.piece_roots_numpy(sums, idx, mu, pi0)
+        from . import kernels
+
+        alpha = np.ascontiguousarray(self.alpha[idx], float)
+        q0 = np.ascontiguousarray(np.asarray(mu, float) / self.n)
+        h = np.ascontiguousarray(self.w_vals[:, None] * self.rss[None, :])
+        out = np.empty(alpha.size)
+        kernels.piece_roots(
+            np.ascontiguousarray(sums, float), alpha, q0, np.ascontiguousarray(pi0, float),
+            np.ascontiguousarray(self.w_vals, float), h, self.budget * (1.0 - _AIM_RTOL),
+            float(self.n), out,
+        )  # fmt: skip
+        return out + np.log(self.n)
+
+    def piece_roots_numpy(self, sums, idx, mu, pi0) -> np.ndarray:
         """log μ where the piece model of PI through a pass meets the budget's aim.
 
         On the piece of μ where no sample changes regime, each sample's residual

@@ -24,10 +24,21 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["unbounded_pass", "pass_sums", "least_error_split"]
+__all__ = ["unbounded_pass", "pass_sums", "least_error_split", "metric_sums", "piece_roots"]
+
+
+def _cache_works() -> bool:
+    """Whether numba finds a writable place for its cache (next to this file or in the
+    user's cache folder); where it finds none, the loops are compiled per process."""
+    try:
+        nb.njit(cache=True)(lambda: 0)
+    except RuntimeError:  # numba: "cannot cache function ...: no locator available"
+        return False
+    return True
+
 
 #: numpy's floating-point semantics (inf and NaN, no ZeroDivisionError), no fast-math
-_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+_jit = nb.njit(cache=_cache_works(), nogil=True, error_model="numpy")
 
 
 @nb.njit(inline="always")
@@ -367,3 +378,77 @@ def metric_sums(
         out[k, 12] = on_b
         out[k, 13] = on_m
         out[k, 14] = p_v
+
+
+@nb.njit(inline="always")
+def _piece_model(q, k, sums, alpha, w, h, s2, n):
+    """The piece model's PI and dPI/dq of motor ``k`` at q (see :func:`piece_roots`)."""
+    nw, ns = h.shape
+    pi = 0.0
+    dpi_1 = 0.0
+    dpi_2 = 0.0
+    dpi_3 = 0.0
+    t3_sum = 0.0
+    for a in range(nw):
+        wa = alpha[k] * w[a]
+        inv = 1.0 / (wa + q)
+        ratio = wa * inv
+        r2 = ratio * ratio
+        inner = sums[k, 0, a, 0]
+        t1d = 0.0
+        for b in range(ns):
+            d1 = h[a, b] + q * ratio
+            d3 = h[a, b] + q
+            t1 = sums[k, 1, a, b] / (d1 * d1)
+            t3 = sums[k, 3, a, b] / (d3 * d3)
+            inner += t1
+            t1d += t1 / d1
+            t3_sum += t3
+            dpi_3 += t3 / d3
+        pi += r2 * inner
+        dpi_1 += -2.0 * r2 * inv * inner
+        dpi_2 += r2 * r2 * t1d
+    pi = (pi + s2 + t3_sum) / n
+    dpi = (dpi_1 - 2.0 * dpi_2 - 2.0 * dpi_3) / n
+    return pi, dpi
+
+
+@_jit
+def piece_roots(sums, alpha, q0, pi0, w, h, target, n, out):
+    """log q where each motor's piece model of PI meets ``target``, in place (NaN: none).
+
+    ``sums`` (k, 4, weights, segments): the sums of c² of the four kinds of
+    samples (motor free and brake at a knot, both free, motor at a bound, motor
+    at a bound and brake free) per energy weight and segment; ``alpha`` (k,) the
+    motors' cost coefficients; ``q0``, ``pi0`` (k,) the pass's q = μ/n and PI;
+    ``w`` the energy weights, ``h`` (weights, segments) a_b = w·R_b·σ²; ``n``
+    the samples.  Newton's method on log PI against log q from q0, as
+    :meth:`sbwopt.allocation.batched._Motors.piece_roots` takes it (steps of at
+    most 2 in log q, 30 at most): NaN where the model does not give the pass's
+    PI back (to 1e-9), its slope is not negative, or it does not settle to 1e-13.
+    """
+    log_t = np.log(target)
+    for k in range(alpha.size):
+        s2 = 0.0
+        for a in range(h.shape[0]):
+            for b in range(h.shape[1]):
+                s2 += sums[k, 2, a, b]
+        x = np.log(q0[k])
+        pi, dpi = _piece_model(q0[k], k, sums, alpha, w, h, s2, n)
+        ok = np.isfinite(pi) and pi0[k] > 0.0 and abs(pi - pi0[k]) <= 1e-9 * pi0[k]
+        for _ in range(30):
+            if not ok:
+                break
+            f = np.log(pi) - log_t
+            g = np.exp(x) * dpi / pi
+            if not (np.isfinite(f) and np.isfinite(g) and g < 0.0):
+                ok = False
+                break
+            if abs(f) <= 1e-14:
+                break
+            x -= min(max(f / g, -2.0), 2.0)
+            pi, dpi = _piece_model(np.exp(x), k, sums, alpha, w, h, s2, n)
+        if ok:
+            f = np.log(pi) - log_t
+            ok = abs(f) <= 1e-13
+        out[k] = x if ok else np.nan
