@@ -363,7 +363,32 @@ class _Motors:
                 multi_seg = np.ascontiguousarray(self.multi_seg, np.int64)
             else:
                 multi, multi_seg = np.zeros((7, 0, 1)), np.zeros((0, 1), np.int64)
+            p0 = self.p0
+            full = np.ascontiguousarray(
+                np.stack(
+                    [
+                        self.a,
+                        self.sig,
+                        self.lo_i,
+                        self.hi_i,
+                        self.valid.astype(float),
+                        self.wrss,
+                        self.wrsa,
+                    ]
+                )  # fmt: skip
+            )
+            brake = (
+                bool(p0.has_brake),
+                np.ascontiguousarray(self.knots, float),
+                np.ascontiguousarray(p0.seg_hi, float),
+                np.ascontiguousarray(p0.seg_a, float),
+                np.ascontiguousarray(p0.seg_sigma, float),
+                np.ascontiguousarray(self.rss, float),
+            )
             self._kernel = (
+                full,
+                brake,
+                np.ascontiguousarray(self.w_p, float),
                 np.ascontiguousarray(self.s_p, float),
                 np.ascontiguousarray(self.m_lo, float),
                 np.ascontiguousarray(np.broadcast_to(self.i_off, (self.n_off,)), float),
@@ -384,7 +409,9 @@ class _Motors:
         from . import kernels
 
         self.prepare()
-        s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = self._kernel_arrays()
+        full, brake, w_p, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = (
+            self._kernel_arrays()
+        )
         q = mu / self.n
         rows = _rows(idx)
         wa = np.ascontiguousarray(self.wa[rows])
@@ -398,24 +425,13 @@ class _Motors:
         c = np.empty(shape if model else (1, 1))
         sums = np.zeros((shape[0], 4 * ws) if model else (1, 1))
         pi_sum, slope_sum = np.empty(shape[0]), np.empty(shape[0])
-        lo = np.ascontiguousarray(self.t_lo_p[rows])
-        hi = np.ascontiguousarray(self.t_hi_p[rows])
-        bad = kernels.unbounded_pass(
+        kernels.unbounded_pass(
             np.ascontiguousarray(q, float), wa, np.ascontiguousarray(e_p),
             np.ascontiguousarray(se_p), np.ascontiguousarray(r_off), s_p, m_lo, i_off,
             one, one_seg, multi, multi_seg, wr, key0, ws, model, self.n_off, self.n_one,
-            lo, hi, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
+            np.ascontiguousarray(self.t_lo_p[rows]), np.ascontiguousarray(self.t_hi_p[rows]),
+            full, brake, w_p, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
         )  # fmt: skip
-        if bad:
-            qc = q[:, None]
-            kappa = qc / (wa + qc)
-            pi_, ii = np.nonzero((t < lo) | (t > hi))
-            pe = pi_ if self.per_motor else np.zeros_like(pi_)  # the pairs' rows of e_p
-            self._bounded_pairs(
-                qc, wa, kappa, lo, hi, pi_, ii, m, t, r, ib, d,
-                key if model else None, c if model else None, (e_p, r_off, pe),
-            )  # fmt: skip
-            kernels.pass_sums(r, t, d, key, c, model, pi_sum, slope_sum, sums)
         pi = pi_sum / self.n
         with np.errstate(divide="ignore", invalid="ignore"):
             slope = -2.0 * q * slope_sum / (self.n * pi)

@@ -4,19 +4,24 @@
 chunk at its multiplier μ, every sample's Lagrangian with the motor unbounded
 and then re-solves the (motor, sample) pairs whose torque left its bounds.  As
 numpy, the first part is some 35 array operations per motor and sample, each
-reading and writing memory; here it is one loop that keeps a sample's numbers
-in registers and writes only what the search keeps (the minimisers, the brake
-current, the residual's rate and the piece model's entries) and the per-motor
-sums (PI, its slope, the piece model).
+reading and writing memory; here the whole pass is one loop that keeps a
+sample's numbers in registers and writes only what the search keeps (the
+minimisers, the brake current, the residual's rate and the piece model's
+entries) and the per-motor sums (PI, its slope, the piece model).  The
+least-error split, the metric rows' sums and the piece models' roots are loops
+of their own.
 
 The loops compute the same floating-point operations in the same order as the
-numpy code of ``_Motors.step`` (the tests check the arrays for equality); only
-the sums over samples are taken in order rather than pairwise, which changes
-the PI and its slope by a few units in the last place.
+numpy code they stand for (the tests check the pass's arrays and the
+least-error split for equality); the sums over samples are taken in order
+rather than pairwise, which changes the PI, its slope and the metrics by a few
+units in the last place, and each motor's Newton steps on its piece model stop
+where its own settle.
 
 The kernels are compiled by numba on first use and cached next to this file
 (or in numba's cache folder where that is not writable), so a process pays the
-compilation once per machine and a load of about 0.2 s after that.
+compilation once per machine (about 1.3 s) and a load of about 0.35 s after
+that.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["unbounded_pass", "pass_sums", "least_error_split", "metric_sums", "piece_roots"]
+__all__ = ["unbounded_pass", "least_error_split", "metric_sums", "piece_roots"]
 
 
 def _cache_works() -> bool:
@@ -79,12 +84,151 @@ def _search_right(a, x):
     return lo
 
 
+@nb.njit(inline="always")
+def _searchsorted_clipped(a, x):
+    """``clip(searchsorted(a, x, side="left"), 0, a.size - 1)``."""
+    return min(max(_search_left(a, x), 0), a.size - 1)
+
+
+@nb.njit(inline="never", error_model="numpy", nogil=True)
+def _regimes_pair(e, s, lo, hi, wa, q, wr, full, i, h_lo, h_hi, one, j_one):
+    """The minimiser (m, τ) of one (motor, sample) pair with the motor's bounds as three
+    regimes, as :func:`sbwopt.allocation.separable.regime_candidates` and
+    ``_Motors._regimes`` take it: per regime (at the lower bound, inside, at the
+    upper bound) and segment the clipped stationary point, the first least value
+    in that order.  Segments ``h_lo`` to ``h_hi`` of ``full`` (a, σ, start, end,
+    valid, wr·σ², wr·σ·a per sample and segment), or with ``j_one`` >= 0 the one
+    candidate segment ``one[:, j_one]`` (start, end, a, σ, wr·σ², wr·σ·a).
+    """
+    kappa = q / (wa + q)
+    beta = wa * kappa
+    r_lo = lo / kappa
+    r_hi = hi / kappa
+    inf_s = np.inf if s > 0 else -np.inf
+    best_f = np.inf
+    best_m = 0.0
+    best_t = 0.0
+    for regime in range(3):
+        if regime == 0:
+            x1, x2 = s * (e - r_lo), inf_s
+        elif regime == 1:
+            x1, x2 = s * (e - r_lo), s * (e - r_hi)
+        else:
+            x1, x2 = s * (e - r_hi), -inf_s
+        reg_f = np.inf
+        reg_m = 0.0
+        reg_t = 0.0
+        first = True
+        for h in range(h_lo, h_hi):
+            if j_one >= 0:
+                seg_lo, seg_hi = one[0, j_one], one[1, j_one]
+                a, sig = one[2, j_one], one[3, j_one]
+                wrss, wrsa = one[4, j_one], one[5, j_one]
+                valid0 = True
+            else:
+                a, sig = full[0, i, h], full[1, i, h]
+                seg_lo, seg_hi = full[2, i, h], full[3, i, h]
+                valid0 = full[4, i, h] != 0.0
+                wrss, wrsa = full[5, i, h], full[6, i, h]
+            lo_r = _max(seg_lo, _min(x1, x2))
+            hi_r = _min(seg_hi, _max(x1, x2))
+            valid = valid0 and lo_r <= hi_r
+            if regime == 1:
+                den = wrss + beta
+                m_star = (beta * s * e - wrsa) / den if den > 0 else lo_r
+            else:
+                bnd = lo if regime == 0 else hi
+                den = wrss + q
+                m_star = (q * s * (e - bnd) - wrsa) / den if den > 0 else lo_r
+            m_c = _min(_max(m_star, lo_r), hi_r)
+            r = e - s * m_c
+            if regime == 1:
+                t_c = _min(_max(kappa * r, lo), hi)
+            else:
+                t_c = lo if regime == 0 else hi
+            cur = a + sig * m_c
+            if valid:
+                res = r - t_c
+                f = wr * cur * cur + wa * t_c * t_c + q * (res * res)
+            else:
+                f = np.inf
+            # np.argmin over the regime's segments: the first least value
+            if first or f < reg_f:
+                reg_f, reg_m, reg_t = f, m_c, t_c
+                first = False
+        if reg_f < best_f:
+            best_f, best_m, best_t = reg_f, reg_m, reg_t
+    return best_m, best_t
+
+
+@nb.njit(inline="never", error_model="numpy", nogil=True)
+def _bounded_pair(
+    k, i, ke, qk, kap, lo_k, hi_k, wa, e_p, r_off, s_p, m_lo, i_off, one, wr, key0, ws,
+    n_off, n_one, full, brake, w_p,
+):  # fmt: skip
+    """A (motor ``k``, sample ``i``) pair whose unbounded motor torque left its bounds,
+    solved again as ``_Motors._bounded_pairs`` solves it: at the brake's drag or on its
+    one candidate segment where 0 is within the motor's bounds, else on every segment
+    with the bounds as three regimes.  Returns the brake magnitude, motor torque,
+    residual, brake current, −(dρ/dq)/ρ and the piece model's key and constant."""
+    a1 = n_off + n_one
+    zero_in = lo_k <= 0.0 and hi_k >= 0.0 and (n_one > 0 or n_off > 0)
+    if zero_in and i < n_off:  # the brake stays at its drag
+        mm = m_lo[i]
+        rr = r_off[ke, i]
+        tt = _min(_max(kap * rr, lo_k), hi_k)
+        cur = i_off[i]
+        dd = 0.0
+        kk = key0[i] + 2 * ws
+        cc = rr - tt
+    else:
+        w_a = wa[k, i]
+        e_i = e_p[ke, i]
+        # its one candidate segment, or every segment
+        j_one = i - n_off if zero_in and i < a1 else -1
+        h_hi = 1 if j_one >= 0 else full.shape[2]
+        mm, tt = _regimes_pair(
+            e_i, s_p[i], lo_k, hi_k, w_a, qk, wr[i], full, i, 0, h_hi, one, j_one
+        )
+        rr = e_i - s_p[i] * mm
+        has_brake, knots, seg_hi, seg_a, seg_sigma, rss = brake
+        motor_free = tt > lo_k and tt < hi_k and tt != 0.0
+        if has_brake:
+            at = _searchsorted_clipped(knots, mm)
+            brake_free = knots[at] != mm and mm != m_lo[i]
+            sg = _searchsorted_clipped(seg_hi, mm)
+            ab = w_p[i] * rss[sg]
+            cur = _max(seg_a[sg] + seg_sigma[sg] * mm, 0.0)
+        else:
+            brake_free = False
+            sg = 0
+            ab = 0.0
+            cur = 0.0
+        # residual_rate: −(dρ/dq)/ρ of the pair's regime
+        wq = w_a + qk
+        ratio = w_a / wq if wq > 0 else 0.0
+        b_r = ratio * qk
+        if motor_free:
+            dd = 1.0 / wq + ratio * ratio / (ab + b_r) if brake_free else 1.0 / wq
+        else:
+            dd = 1.0 / (ab + qk) if brake_free else 0.0
+        cat = (0 if motor_free else 2) + (1 if brake_free else 0)
+        kk = key0[i] + cat * ws + (sg if brake_free else 0)
+        beta_p = w_a * qk / (w_a + qk)
+        base = rr if motor_free else rr - tt
+        cc = base * (ab + (beta_p if motor_free else qk) if brake_free else 1.0)
+    return mm, tt, rr, cur, dd, kk, cc
+
+
 @_jit
 def unbounded_pass(
     q, wa, e_p, se_p, r_off, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0,
-    ws, model, n_off, n_one, t_lo, t_hi, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
+    ws, model, n_off, n_one, t_lo, t_hi, full, brake, w_p, m, r, ib, d, t, key, c,
+    pi_sum, slope_sum, sums,
 ):  # fmt: skip
-    """One pass with the motor unbounded, in place; returns how many pairs left their bounds.
+    """One pass of the search, in place: every (motor, sample) pair solved with the
+    motor unbounded, and the pairs whose motor torque then leaves its bounds
+    solved again with its bounds as three regimes (``_Motors._bounded_pairs``).
 
     Parameters (samples in the search's order; ``k`` motors of the chunk)
     ----------
@@ -104,12 +248,14 @@ def unbounded_pass(
     t_lo, t_hi : (k, n) the motor's bounds.
     m, r, ib, d, t, key, c : (k, n) outputs: brake magnitude, residual e − s·m, brake
         current, −(dρ/dq)/ρ, motor torque κ·r, the piece model's key and constant.
+    full : (7, n, segments) every segment's a, σ, start, end, validity (1 or 0),
+        wr·σ², wr·σ·a per sample (the pairs that take every segment).
+    brake : the brake's map and knots: (has_brake, knots, seg_hi, seg_a, seg_sigma,
+        rss), rss = R_b·σ² per segment; ``w_p`` (n,) the energy weights.
     pi_sum, slope_sum : (k,) outputs: Σ (r − t)² and Σ (r − t)²·d.
     sums : (k, 4·ws) output: Σ c² per key (``model`` only).
 
-    Where a pair left its bounds its entries are the unbounded motor's and the
-    sums count them as such: the caller re-solves those pairs and takes the
-    sums again (:func:`pass_sums`).
+    Returns how many pairs were solved again.
     """
     nk, n = wa.shape
     per = e_p.shape[0] > 1
@@ -179,13 +325,19 @@ def unbounded_pass(
                 kk = key0[i] + ws + seg if free else key0[i]
                 cc = rr * den if free else rr
             tt = kap * rr
+            cur = _max(cur, 0.0)
+            lo_k, hi_k = t_lo[k, i], t_hi[k, i]
+            if tt < lo_k or tt > hi_k:  # the motor's bounds as three regimes
+                bad += 1
+                mm, tt, rr, cur, dd, kk, cc = _bounded_pair(
+                    k, i, ke, qk, kap, lo_k, hi_k, wa, e_p, r_off, s_p, m_lo, i_off, one,
+                    wr, key0, ws, n_off, n_one, full, brake, w_p,
+                )  # fmt: skip
             m[k, i] = mm
             r[k, i] = rr
-            ib[k, i] = _max(cur, 0.0)
+            ib[k, i] = cur
             d[k, i] = dd
             t[k, i] = tt
-            if tt < t_lo[k, i] or tt > t_hi[k, i]:
-                bad += 1
             res = rr - tt
             res *= res
             acc_pi += res
@@ -197,27 +349,6 @@ def unbounded_pass(
         pi_sum[k] = acc_pi
         slope_sum[k] = acc_sl
     return bad
-
-
-@_jit
-def pass_sums(r, t, d, key, c, model, pi_sum, slope_sum, sums):
-    """Σ (r − t)², Σ (r − t)²·d and the piece model's Σ c² per key, per motor, in place."""
-    nk, n = r.shape
-    for k in range(nk):
-        acc_pi = 0.0
-        acc_sl = 0.0
-        for i in range(n):
-            res = r[k, i] - t[k, i]
-            res *= res
-            acc_pi += res
-            acc_sl += res * d[k, i]
-        pi_sum[k] = acc_pi
-        slope_sum[k] = acc_sl
-        if model:
-            for h in range(sums.shape[1]):
-                sums[k, h] = 0.0
-            for i in range(n):
-                sums[k, key[k, i]] += c[k, i] * c[k, i]
 
 
 @_jit
