@@ -233,3 +233,30 @@ def test_the_environment_overrides_the_search_choice(monkeypatch):
     monkeypatch.setenv(compiled.ENV_VAR, "fast")
     with pytest.raises(UsageError, match="SBWOPT_COMPILED must be auto, on or off, got 'fast'"):
         compiled.for_search(big)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(case=groups())
+def test_compiled_search_takes_the_same_steps(case):
+    """Each motor's search in the compiled loop probes what the Python search probes:
+    the same number of passes, the same multiplier to 1e-12 and the same PI to 1e-12
+    (the probes differ only in the last places of exp, log and the sums)."""
+    from sbwopt.allocation.batched import solve_group
+
+    designs, tr, budget, hint = case
+    problems = build_group(designs, tr, budget)
+    got = solve_group(problems, mu_hint=hint)
+    with compiled.disabled():
+        want = solve_group(problems, mu_hint=hint)
+    for a, b in zip(got, want, strict=True):
+        assert (a is None) == (b is None)
+        if a is None:
+            continue
+        assert a.iterations == b.iterations
+        assert a.pi_budget_met == b.pi_budget_met and a.budget_active == b.budget_active
+        if np.isfinite(b.multiplier):
+            assert a.multiplier == pytest.approx(b.multiplier, rel=1e-12, abs=1e-300)
+        else:
+            assert a.multiplier == b.multiplier
+        assert a.pi_nm2 == pytest.approx(b.pi_nm2, rel=1e-12, abs=1e-300)
+        assert a.energy_j == pytest.approx(b.energy_j, rel=1e-11, abs=1e-15)

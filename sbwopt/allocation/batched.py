@@ -401,6 +401,50 @@ class _Motors:
             )
         return self._kernel
 
+    def search(self, ids, x0, budget, pi_min, pi0, sol0, model_every_pass) -> dict[int, dict]:
+        """Each motor's search (:func:`_search`'s steps, every probe a pass) by the
+        compiled loop (:func:`~sbwopt.allocation.kernels.search_motors`).
+
+        ``ids`` the motors, ``x0`` their first log μ, ``pi_min`` and ``pi0`` (every
+        motor's) the least-error PI and the PI at μ = 0, ``sol0`` the μ = 0
+        allocations of ``ids`` (brake magnitudes, motor torques, brake currents) in
+        the search's order.  Returns ``_search``'s end state per motor.
+        """
+        from . import kernels
+
+        self.prepare()
+        full, brake, w_p, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = (
+            self._kernel_arrays()
+        )
+        c = np.ascontiguousarray
+        grp = (
+            c(self.e_p), c(self.se_p), c(self.r_off), s_p, m_lo, i_off, one, one_seg, multi,
+            multi_seg, wr, key0, full, brake, w_p,
+        )  # fmt: skip
+        idx = np.asarray(ids, np.int64)
+        k, n = idx.size, self.n
+        lo_sol, hi_sol, state = np.empty((3, k, n)), np.empty((3, k, n)), np.empty((k, 6))
+        h = c(self.w_vals[:, None] * self.rss[None, :])
+        kernels.search_motors(
+            idx, c(x0, float), float(budget), c(pi_min[idx], float), c(pi0[idx], float),
+            bool(self.piece_model), bool(self.piece_model and model_every_pass), c(self.wa),
+            c(self.t_lo_p), c(self.t_hi_p), grp, self.w_vals.size * self.n_seg, self.n_off,
+            self.n_one, c(self.w_vals, float), h, c(self.alpha, float),
+            c(np.stack(sol0), float), lo_sol, hi_sol, state,
+        )  # fmt: skip
+        return {
+            int(m): {
+                "lo_mu": float(state[j, 0]),
+                "lo_sol": (lo_sol[0, j], lo_sol[1, j], lo_sol[2, j]),
+                "lo_pi": float(state[j, 1]),
+                "hi_mu": float(state[j, 2]),
+                "hi_sol": (hi_sol[0, j], hi_sol[1, j], hi_sol[2, j]) if state[j, 5] else None,
+                "hi_pi": float(state[j, 3]),
+                "iterations": int(state[j, 4]),
+            }
+            for j, m in enumerate(idx.tolist())
+        }
+
     def step(self, idx: np.ndarray, mu: np.ndarray, model: bool = False) -> _Pass:
         """One pass of the search (see :meth:`step_numpy`), by the compiled loop of
         :mod:`sbwopt.allocation.kernels` where it is used."""
@@ -425,12 +469,14 @@ class _Motors:
         c = np.empty(shape if model else (1, 1))
         sums = np.zeros((shape[0], 4 * ws) if model else (1, 1))
         pi_sum, slope_sum = np.empty(shape[0]), np.empty(shape[0])
+        grp = (
+            np.ascontiguousarray(e_p), np.ascontiguousarray(se_p), np.ascontiguousarray(r_off),
+            s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0, full, brake, w_p,
+        )  # fmt: skip
         kernels.unbounded_pass(
-            np.ascontiguousarray(q, float), wa, np.ascontiguousarray(e_p),
-            np.ascontiguousarray(se_p), np.ascontiguousarray(r_off), s_p, m_lo, i_off,
-            one, one_seg, multi, multi_seg, wr, key0, ws, model, self.n_off, self.n_one,
-            np.ascontiguousarray(self.t_lo_p[rows]), np.ascontiguousarray(self.t_hi_p[rows]),
-            full, brake, w_p, m, r, ib, d, t, key, c, pi_sum, slope_sum, sums,
+            np.ascontiguousarray(q, float), wa, np.ascontiguousarray(self.t_lo_p[rows]),
+            np.ascontiguousarray(self.t_hi_p[rows]), grp, ws, model, self.n_off, self.n_one,
+            (m, r, ib, d, t, key, c, sums), pi_sum, slope_sum,
         )  # fmt: skip
         pi = pi_sum / self.n
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -916,6 +962,11 @@ def _solve_shared(
         # current), G(m) itself where R_b = 0 (any magnitude is free)
         m0_p, t0_p = (np.take(x[ids], g.perm, axis=1) for x in (m0, t0))
         i0_p = np.zeros(m0_p.shape) if g.p0.r_brake > 0.0 else g.p0.brake_current(m0_p)
+        if compiled.enabled():  # every search in the compiled loop, probe by probe the same
+            ends.update(
+                g.search(ids, x0, budget, pi_min, pi0, (m0_p, t0_p, i0_p), model_every_pass)
+            )
+            return
         searches = {
             k: _search(
                 budget, float(pi_min[k]), float(pi0[k]), (m0_p[j], t0_p[j], i0_p[j]), float(x)

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["unbounded_pass", "least_error_split", "metric_sums", "piece_roots"]
+__all__ = ["unbounded_pass", "search_motors", "least_error_split", "metric_sums", "piece_roots"]
 
 
 def _cache_works() -> bool:
@@ -220,12 +220,105 @@ def _bounded_pair(
     return mm, tt, rr, cur, dd, kk, cc
 
 
+@nb.njit(error_model="numpy", nogil=True)
+def _pass_motor(k, ke, row, qk, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out):
+    """One motor's pass (:func:`unbounded_pass`): motor row ``k`` of ``wa``, ``t_lo``,
+    ``t_hi``, demand row ``ke``, written to row ``row`` of the outputs ``out`` (m, r,
+    ib, d, t, key, c, sums); returns Σ (r − t)², Σ (r − t)²·d and how many pairs
+    were solved again."""
+    e_p, se_p, r_off, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = grp[:12]
+    full, brake, w_p = grp[12:]
+    m, r, ib, d, t, key, c, sums = out
+    n = wa.shape[1]
+    a1 = n_off + n_one
+    width = multi.shape[2]
+    bad = 0
+    acc_pi = 0.0
+    acc_sl = 0.0
+    for i in range(n):
+        w_a = wa[k, i]
+        inv = 1.0 / (w_a + qk)
+        kap = qk * inv
+        if i < n_off:  # the brake at its drag
+            mm = m_lo[i]
+            rr = r_off[ke, i]
+            cur = i_off[i]
+            dd = inv
+            kk = key0[i]
+            cc = rr
+        else:
+            ratio = w_a * inv
+            beta = w_a * kap
+            if i < a1:  # one candidate segment
+                j = i - n_off
+                lo = one[0, j]
+                hi = one[1, j]
+                den = one[4, j] + beta
+                mm = beta * se_p[ke, i]
+                mm -= one[5, j]
+                mm /= den
+                free = mm > lo and mm < hi
+                mm = _min(_max(mm, lo), hi)
+                cur = one[2, j] + one[3, j] * mm
+                seg = one_seg[j]
+            else:  # the first least value over the candidates
+                j = i - a1
+                best = np.inf
+                mm = 0.0
+                cur = 0.0
+                den = 1.0
+                col = 0
+                for h in range(width):
+                    den_h = multi[4, j, h] + beta
+                    m_h = beta * se_p[ke, i] - multi[5, j, h]
+                    m_h /= den_h
+                    m_h = _min(_max(m_h, multi[0, j, h]), multi[1, j, h])
+                    r_h = e_p[ke, i] - s_p[i] * m_h
+                    cur_h = multi[2, j, h] + multi[3, j, h] * m_h
+                    f = wr[i] * cur_h * cur_h
+                    f += (beta * r_h) * r_h
+                    f += multi[6, j, h]
+                    if h == 0 or f < best:
+                        best = f
+                        mm = m_h
+                        cur = cur_h
+                        den = den_h
+                        col = h
+                free = mm > multi[0, j, col] and mm < multi[1, j, col]
+                seg = multi_seg[j, col]
+            rr = e_p[ke, i] - s_p[i] * mm
+            x = ratio * ratio
+            x /= den
+            dd = inv + x if free else inv + 0.0
+            kk = key0[i] + ws + seg if free else key0[i]
+            cc = rr * den if free else rr
+        tt = kap * rr
+        cur = _max(cur, 0.0)
+        lo_k, hi_k = t_lo[k, i], t_hi[k, i]
+        if tt < lo_k or tt > hi_k:  # the motor's bounds as three regimes
+            bad += 1
+            mm, tt, rr, cur, dd, kk, cc = _bounded_pair(
+                k, i, ke, qk, kap, lo_k, hi_k, wa, e_p, r_off, s_p, m_lo, i_off, one,
+                wr, key0, ws, n_off, n_one, full, brake, w_p,
+            )  # fmt: skip
+        m[row, i] = mm
+        r[row, i] = rr
+        ib[row, i] = cur
+        d[row, i] = dd
+        t[row, i] = tt
+        res = rr - tt
+        res *= res
+        acc_pi += res
+        acc_sl += res * dd
+        if model:
+            key[row, i] = kk
+            c[row, i] = cc
+            sums[row, kk] += cc * cc
+    return acc_pi, acc_sl, bad
+
+
 @_jit
-def unbounded_pass(
-    q, wa, e_p, se_p, r_off, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0,
-    ws, model, n_off, n_one, t_lo, t_hi, full, brake, w_p, m, r, ib, d, t, key, c,
-    pi_sum, slope_sum, sums,
-):  # fmt: skip
+def unbounded_pass(q, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out, pi_sum, slope_sum):
     """One pass of the search, in place: every (motor, sample) pair solved with the
     motor unbounded, and the pairs whose motor torque then leaves its bounds
     solved again with its bounds as three regimes (``_Motors._bounded_pairs``).
@@ -233,6 +326,9 @@ def unbounded_pass(
     Parameters (samples in the search's order; ``k`` motors of the chunk)
     ----------
     q : (k,) μ/n per motor.
+    grp : the group's arrays (e_p, se_p, r_off, s_p, m_lo, i_off, one, one_seg, multi,
+        multi_seg, wr, key0, full, brake, w_p), described below; ``out`` the
+        outputs (m, r, ib, d, t, key, c, sums).
     wa : (k, n) w·α per motor and sample.
     e_p, se_p : (k or 1, n) the demand e and s·e; ``r_off`` (k or 1, n_off) e − s·m_lo
         at the drag.
@@ -257,97 +353,16 @@ def unbounded_pass(
 
     Returns how many pairs were solved again.
     """
-    nk, n = wa.shape
-    per = e_p.shape[0] > 1
-    a1 = n_off + n_one
-    width = multi.shape[2]
+    nk = wa.shape[0]
+    per = grp[0].shape[0] > 1
     bad = 0
     for k in range(nk):
-        ke = k if per else 0
-        qk = q[k]
-        acc_pi = 0.0
-        acc_sl = 0.0
-        for i in range(n):
-            w_a = wa[k, i]
-            inv = 1.0 / (w_a + qk)
-            kap = qk * inv
-            if i < n_off:  # the brake at its drag
-                mm = m_lo[i]
-                rr = r_off[ke, i]
-                cur = i_off[i]
-                dd = inv
-                kk = key0[i]
-                cc = rr
-            else:
-                ratio = w_a * inv
-                beta = w_a * kap
-                if i < a1:  # one candidate segment
-                    j = i - n_off
-                    lo = one[0, j]
-                    hi = one[1, j]
-                    den = one[4, j] + beta
-                    mm = beta * se_p[ke, i]
-                    mm -= one[5, j]
-                    mm /= den
-                    free = mm > lo and mm < hi
-                    mm = _min(_max(mm, lo), hi)
-                    cur = one[2, j] + one[3, j] * mm
-                    seg = one_seg[j]
-                else:  # the first least value over the candidates
-                    j = i - a1
-                    best = np.inf
-                    mm = 0.0
-                    cur = 0.0
-                    den = 1.0
-                    col = 0
-                    for h in range(width):
-                        den_h = multi[4, j, h] + beta
-                        m_h = beta * se_p[ke, i] - multi[5, j, h]
-                        m_h /= den_h
-                        m_h = _min(_max(m_h, multi[0, j, h]), multi[1, j, h])
-                        r_h = e_p[ke, i] - s_p[i] * m_h
-                        cur_h = multi[2, j, h] + multi[3, j, h] * m_h
-                        f = wr[i] * cur_h * cur_h
-                        f += (beta * r_h) * r_h
-                        f += multi[6, j, h]
-                        if h == 0 or f < best:
-                            best = f
-                            mm = m_h
-                            cur = cur_h
-                            den = den_h
-                            col = h
-                    free = mm > multi[0, j, col] and mm < multi[1, j, col]
-                    seg = multi_seg[j, col]
-                rr = e_p[ke, i] - s_p[i] * mm
-                x = ratio * ratio
-                x /= den
-                dd = inv + x if free else inv + 0.0
-                kk = key0[i] + ws + seg if free else key0[i]
-                cc = rr * den if free else rr
-            tt = kap * rr
-            cur = _max(cur, 0.0)
-            lo_k, hi_k = t_lo[k, i], t_hi[k, i]
-            if tt < lo_k or tt > hi_k:  # the motor's bounds as three regimes
-                bad += 1
-                mm, tt, rr, cur, dd, kk, cc = _bounded_pair(
-                    k, i, ke, qk, kap, lo_k, hi_k, wa, e_p, r_off, s_p, m_lo, i_off, one,
-                    wr, key0, ws, n_off, n_one, full, brake, w_p,
-                )  # fmt: skip
-            m[k, i] = mm
-            r[k, i] = rr
-            ib[k, i] = cur
-            d[k, i] = dd
-            t[k, i] = tt
-            res = rr - tt
-            res *= res
-            acc_pi += res
-            acc_sl += res * dd
-            if model:
-                key[k, i] = kk
-                c[k, i] = cc
-                sums[k, kk] += cc * cc
+        acc_pi, acc_sl, b = _pass_motor(
+            k, k if per else 0, k, q[k], wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out
+        )
         pi_sum[k] = acc_pi
         slope_sum[k] = acc_sl
+        bad += b
     return bad
 
 
@@ -512,8 +527,9 @@ def metric_sums(
 
 
 @nb.njit(inline="always")
-def _piece_model(q, k, sums, alpha, w, h, s2, n):
-    """The piece model's PI and dPI/dq of motor ``k`` at q (see :func:`piece_roots`)."""
+def _piece_model(q, sk, sums, alpha_k, w, h, s2, n):
+    """The piece model's PI and dPI/dq at q, for a motor of cost coefficient ``alpha_k``
+    and the sums ``sums[sk]`` (see :func:`piece_roots`)."""
     nw, ns = h.shape
     pi = 0.0
     dpi_1 = 0.0
@@ -521,17 +537,17 @@ def _piece_model(q, k, sums, alpha, w, h, s2, n):
     dpi_3 = 0.0
     t3_sum = 0.0
     for a in range(nw):
-        wa = alpha[k] * w[a]
+        wa = alpha_k * w[a]
         inv = 1.0 / (wa + q)
         ratio = wa * inv
         r2 = ratio * ratio
-        inner = sums[k, 0, a, 0]
+        inner = sums[sk, 0, a, 0]
         t1d = 0.0
         for b in range(ns):
             d1 = h[a, b] + q * ratio
             d3 = h[a, b] + q
-            t1 = sums[k, 1, a, b] / (d1 * d1)
-            t3 = sums[k, 3, a, b] / (d3 * d3)
+            t1 = sums[sk, 1, a, b] / (d1 * d1)
+            t3 = sums[sk, 3, a, b] / (d3 * d3)
             inner += t1
             t1d += t1 / d1
             t3_sum += t3
@@ -542,6 +558,35 @@ def _piece_model(q, k, sums, alpha, w, h, s2, n):
     pi = (pi + s2 + t3_sum) / n
     dpi = (dpi_1 - 2.0 * dpi_2 - 2.0 * dpi_3) / n
     return pi, dpi
+
+
+@nb.njit(error_model="numpy", nogil=True)
+def _piece_root(sums, sk, alpha_k, q0, pi0, w, h, log_t, n):
+    """log q where one motor's piece model meets exp(``log_t``), NaN where there is none
+    (:func:`piece_roots`)."""
+    s2 = 0.0
+    for a in range(h.shape[0]):
+        for b in range(h.shape[1]):
+            s2 += sums[sk, 2, a, b]
+    x = np.log(q0)
+    pi, dpi = _piece_model(q0, sk, sums, alpha_k, w, h, s2, n)
+    ok = np.isfinite(pi) and pi0 > 0.0 and abs(pi - pi0) <= 1e-9 * pi0
+    for _ in range(30):
+        if not ok:
+            break
+        f = np.log(pi) - log_t
+        g = np.exp(x) * dpi / pi
+        if not (np.isfinite(f) and np.isfinite(g) and g < 0.0):
+            ok = False
+            break
+        if abs(f) <= 1e-14:
+            break
+        x -= min(max(f / g, -2.0), 2.0)
+        pi, dpi = _piece_model(np.exp(x), sk, sums, alpha_k, w, h, s2, n)
+    if ok:
+        f = np.log(pi) - log_t
+        ok = abs(f) <= 1e-13
+    return x if ok else np.nan
 
 
 @_jit
@@ -560,26 +605,177 @@ def piece_roots(sums, alpha, q0, pi0, w, h, target, n, out):
     """
     log_t = np.log(target)
     for k in range(alpha.size):
-        s2 = 0.0
-        for a in range(h.shape[0]):
-            for b in range(h.shape[1]):
-                s2 += sums[k, 2, a, b]
-        x = np.log(q0[k])
-        pi, dpi = _piece_model(q0[k], k, sums, alpha, w, h, s2, n)
-        ok = np.isfinite(pi) and pi0[k] > 0.0 and abs(pi - pi0[k]) <= 1e-9 * pi0[k]
-        for _ in range(30):
-            if not ok:
+        out[k] = _piece_root(sums, k, alpha[k], q0[k], pi0[k], w, h, log_t, n)
+
+
+#: the search's constants, as :mod:`sbwopt.allocation.batched` sets them
+_SETTLE_RTOL = 1e-12
+_AIM_RTOL = 1e-14
+_MAX_ITER = 200
+_MAX_JUMP = np.log(1e4)
+
+
+@nb.njit(inline="always")
+def _newton_target(x, f, slope):
+    """:func:`sbwopt.allocation.separable.newton_target`: x − f/f' (NaN where there is none)."""
+    if not (np.isfinite(slope) and slope != 0.0 and np.isfinite(f)):
+        return np.nan
+    return x - f / slope
+
+
+@nb.njit(inline="always")
+def _ratio_step(ratio):
+    """:func:`sbwopt.allocation.separable._ratio_step`."""
+    return np.log(min(max(1.3 * np.sqrt(max(ratio, 1.0)), 1.5), 1e4))
+
+
+@nb.njit(inline="always")
+def _bracketing_step(x_now, f_now, slope, up, lo_pi, hi_pi, budget, pi_min):
+    """:func:`sbwopt.allocation.separable.bracketing_step`."""
+    dx = _newton_target(x_now, f_now, slope) - x_now
+    if up:
+        if not dx > 0.0:
+            dx = _ratio_step((lo_pi - pi_min) / max(budget - pi_min, 1e-300))
+    elif not dx < 0.0:
+        dx = -_ratio_step((budget - pi_min) / max(hi_pi - pi_min, 1e-300))
+    return x_now + min(max(dx, -_MAX_JUMP), _MAX_JUMP)
+
+
+@nb.njit(error_model="numpy", nogil=True)
+def _probe(j, k, ke, x, do_model, st, budget, target, log_aim, pas, lo_sol, hi_sol):
+    """One probe of motor ``k``'s search at x = log μ: its pass, the PI, the slope of log PI,
+    the piece model's root (``do_model``), and the bracket's ends (``st``: lo_mu, lo_pi,
+    hi_mu, hi_pi, whether a μ met the budget) with their solutions in row ``j`` of
+    ``lo_sol`` and ``hi_sol`` (brake magnitude, motor torque, brake current)."""
+    wa, t_lo, t_hi, grp, ws, n_off, n_one, w_vals, h, alpha, out = pas
+    lo_mu, lo_pi, hi_mu, hi_pi, has_hi = st
+    n = wa.shape[1]
+    mu = np.exp(x)
+    q = mu / n
+    sums = out[7]
+    if do_model:
+        sums[0, :] = 0.0
+    acc_pi, acc_sl, _ = _pass_motor(
+        k, ke, 0, q, wa, t_lo, t_hi, grp, ws, do_model, n_off, n_one, out
+    )
+    val = acc_pi / n
+    slope = -2.0 * q * acc_sl / (n * val) if val > 0.0 else np.nan
+    x_root = np.nan
+    if do_model:
+        sums4 = sums.reshape((1, 4, w_vals.size, h.shape[1]))
+        x_root = _piece_root(sums4, 0, alpha[k], q, val, w_vals, h, log_aim, n) + np.log(n)
+    above = val > budget
+    if above and mu > lo_mu:
+        lo_mu, lo_pi = mu, val
+        for i in range(n):
+            lo_sol[0, j, i] = out[0][0, i]
+            lo_sol[1, j, i] = out[4][0, i]
+            lo_sol[2, j, i] = out[2][0, i]
+    elif not above and mu < hi_mu:
+        hi_mu, hi_pi, has_hi = mu, val, True
+        for i in range(n):
+            hi_sol[0, j, i] = out[0][0, i]
+            hi_sol[1, j, i] = out[4][0, i]
+            hi_sol[2, j, i] = out[2][0, i]
+    fx = np.log(max(val, 1e-300)) - target
+    return (lo_mu, lo_pi, hi_mu, hi_pi, has_hi), fx, above, slope, x_root
+
+
+@_jit
+def search_motors(
+    ids, x0, budget, pi_min, pi0, model_first, model_every, wa, t_lo, t_hi, grp, ws,
+    n_off, n_one, w_vals, h, alpha, sol0, lo_sol, hi_sol, state,
+):  # fmt: skip
+    """Each motor's whole search on x = log μ, as ``batched._search`` drives it.
+
+    For motor ``ids[j]`` from ``x0[j]``: its first probe (with the piece model where
+    ``model_first``), then while the budget is not bracketed the piece model's
+    root where it lies toward the budget, else the bracketing step
+    (:func:`sbwopt.allocation.separable.bracketing_step`), then the safeguarded
+    Newton and Illinois steps of :class:`~sbwopt.allocation.separable.IllinoisBracket`
+    (a bisection every fourth step) until the PI settles in
+    B·(1 − 1e-12) <= PI <= B or the bracket closes.  Later probes take the piece
+    model where ``model_every``.  ``pi_min``, ``pi0`` (per entry of ``ids``): the
+    least-error PI and the PI at μ = 0, whose allocation ``sol0[:, j]`` (brake
+    magnitude, motor torque, brake current) starts the bracket's lower end.
+    Writes the ends' solutions to ``lo_sol`` and ``hi_sol`` (3, len(ids), n) and
+    ``state[j]`` = (lo_mu, lo_pi, hi_mu, hi_pi, iterations, 1 if a μ met the budget).
+    The other arguments are :func:`unbounded_pass`'s for the whole group (every
+    motor's row) and the piece model's (:func:`piece_roots`).
+    """
+    n = wa.shape[1]
+    per = grp[0].shape[0] > 1
+    target = np.log(budget) + np.log1p(-_AIM_RTOL)
+    log_aim = np.log(budget * (1.0 - _AIM_RTOL))
+    settle_at = budget * (1.0 - _SETTLE_RTOL)
+    out = (
+        np.empty((1, n)), np.empty((1, n)), np.empty((1, n)), np.empty((1, n)),
+        np.empty((1, n)), np.empty((1, n), np.int64), np.empty((1, n)),
+        np.zeros((1, 4 * ws)),
+    )  # fmt: skip
+    pas = (wa, t_lo, t_hi, grp, ws, n_off, n_one, w_vals, h, alpha, out)
+    for j in range(ids.size):
+        k = ids[j]
+        ke = k if per else 0
+        for c in range(3):
+            for i in range(n):
+                lo_sol[c, j, i] = sol0[c, j, i]
+        st = (0.0, pi0[j], np.inf, -np.inf, False)
+        x = x0[j]
+        st, fx, above, slope, x_root = _probe(
+            j, k, ke, x, model_first, st, budget, target, log_aim, pas, lo_sol, hi_sol
+        )
+        last_x, last_f, last_s = x, fx, slope
+        it = 1
+        while (
+            it < _MAX_ITER and not (st[4] and st[3] >= settle_at) and (st[0] == 0.0 or not st[4])
+        ):
+            toward = x_root < x if st[4] else x_root > x  # where the budget lies
+            if np.isfinite(x_root) and toward:
+                x = x_root  # the piece model's root: exact where no sample changes regime
+            else:
+                x = _bracketing_step(last_x, last_f, last_s, not st[4], st[1], st[3], budget,
+                                     pi_min[j])  # fmt: skip
+            if x > 690.0 or x < -690.0:
                 break
-            f = np.log(pi) - log_t
-            g = np.exp(x) * dpi / pi
-            if not (np.isfinite(f) and np.isfinite(g) and g < 0.0):
-                ok = False
-                break
-            if abs(f) <= 1e-14:
-                break
-            x -= min(max(f / g, -2.0), 2.0)
-            pi, dpi = _piece_model(np.exp(x), k, sums, alpha, w, h, s2, n)
-        if ok:
-            f = np.log(pi) - log_t
-            ok = abs(f) <= 1e-13
-        out[k] = x if ok else np.nan
+            st, fx, above, slope, x_root = _probe(
+                j, k, ke, x, model_every, st, budget, target, log_aim, pas, lo_sol, hi_sol
+            )
+            last_x, last_f, last_s = x, fx, slope
+            it += 1
+        if st[4] and st[0] > 0.0 and not st[3] >= settle_at:
+            # the safeguarded Newton and Illinois steps of separable.IllinoisBracket
+            xa, fa = np.log(st[0]), np.log(st[1]) - target
+            xb, fb = np.log(st[2]), np.log(max(st[3], 1e-300)) - target
+            count, side, w_0, w_1 = it, 0, np.inf, np.inf
+            for _ in range(_MAX_ITER - it):
+                if not ((xb - xa) > 1e-13 * max(1.0, abs(xb))) or st[3] >= settle_at:
+                    break
+                count += 1
+                x = np.nan
+                if (xb - xa) <= 0.5 * w_0:
+                    x = _newton_target(last_x, last_f, last_s)
+                if not (xa < x and x < xb):
+                    x = xb - fb * (xb - xa) / (fb - fa) if fb != fa else 0.5 * (xa + xb)
+                    if not (xa < x and x < xb) or count % 4 == 0:
+                        x = 0.5 * (xa + xb)
+                w_0, w_1 = w_1, xb - xa
+                st, fx, above, slope, x_root = _probe(
+                    j, k, ke, x, model_every, st, budget, target, log_aim, pas, lo_sol,
+                    hi_sol,
+                )  # fmt: skip
+                last_x, last_f, last_s = x, fx, slope
+                if above:
+                    xa, fa = x, fx
+                    if side == -1:
+                        fb *= 0.5
+                    side = -1
+                else:
+                    xb, fb = x, fx
+                    if side == 1:
+                        fa *= 0.5
+                    side = 1
+            it = count
+        state[j, 0], state[j, 1], state[j, 2], state[j, 3] = st[0], st[1], st[2], st[3]
+        state[j, 4] = it
+        state[j, 5] = 1.0 if st[4] else 0.0
