@@ -925,9 +925,9 @@ def _solve_shared(
     # where the least-error allocation may be the answer
     near = np.flatnonzero(pi_min >= budget * (1 - _LEAST_ERROR_RTOL))
     if near.size:
-        parts = [
-            g.least_error(near[c : c + _CHUNK_MOTORS]) for c in range(0, near.size, _CHUNK_MOTORS)
-        ]
+        # the numpy split in chunks whose arrays stay in cache; the compiled loop at once
+        chunk = near.size if compiled.enabled() else _CHUNK_MOTORS
+        parts = [g.least_error(near[c : c + chunk]) for c in range(0, near.size, chunk)]
         m_le = np.concatenate([x[0] for x in parts])
         t_le = np.concatenate([x[1] for x in parts])
         pi_le = g.pi(m_le, t_le, near)
@@ -1760,7 +1760,7 @@ def _metric_rows(
     n = omega.shape[0]
 
     # the parts' catalogue values (_part_values), one entry per design
-    parts = np.array([_part_values(d, mo) for d, mo in zip(designs, motors, strict=True)], float)
+    parts = np.array([_part_values_of(d) for d in designs], float)
     kt, r_m, ke_supply, eta_m, standby_m, ke = parts[:, :6].T
     r_b, eta_b, standby_b, i_max, top, top_rms, cost, mass, backlash = parts[:, 6:].T
     # the spring's torque k·θ (the same row for every design of one spring)
@@ -1922,6 +1922,26 @@ def _metric_sums_numpy(trace, tau_s, tau_b, tau_m, tau_e, i_m, i_b, r_m, ke_supp
         "motor_on": _count_beyond(i_m, ON_CURRENT_A),
         "peak_volts": _abs_peak(volts),
     }
+
+
+#: :func:`_part_values` of the designs seen last, by id, with the design itself (so an
+#: id is not reused while its entry lives): a search evaluates each design on every
+#: problem, and these values do not depend on the problem
+_PART_VALUES: dict[int, tuple[Design, tuple[float, ...]]] = {}
+_PART_VALUES_MAX = 4096
+
+
+def _part_values_of(d: Design) -> tuple[float, ...]:
+    """:func:`_part_values` of ``d`` (which has a motor), kept for the next problems."""
+    hit = _PART_VALUES.get(id(d))
+    if hit is not None and hit[0] is d:
+        return hit[1]
+    if len(_PART_VALUES) >= _PART_VALUES_MAX:
+        _PART_VALUES.clear()
+    assert d.motor is not None, "every design here has a motor"
+    values = _part_values(d, d.motor)
+    _PART_VALUES[id(d)] = (d, values)
+    return values
 
 
 def _part_values(d: Design, mo: Motor) -> tuple[float, ...]:

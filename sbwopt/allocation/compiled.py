@@ -1,15 +1,16 @@
 """Whether the fast path's hot loops run compiled (:mod:`sbwopt.allocation.kernels`).
 
-The batched search's passes and the least-error split have two implementations
-that give the same allocations: numpy array expressions (the reference) and
-loops compiled by numba, about three times faster (docs/benchmarks.md).  A
-process's first compiled call costs about 0.35 s (numba's start-up and the
-load of the cached machine code; the first call on a machine compiles, about
-1.3 s), paid by every worker process, so a search uses them only from
-:data:`MIN_DESIGN_TRACES` design-traces on (:func:`for_search`; the environment
-variable ``SBWOPT_COMPILED`` = ``on`` or ``off`` overrides that); the library
-uses them by default.  :func:`using` runs a block with either (the tests
-compare the two).  Without numba installed the numpy loops are used.
+The batched search's passes, multiplier searches, least-error split and metric
+rows have two implementations that give the same allocations: numpy array
+expressions with the search's steps in Python (the reference) and loops
+compiled by numba (docs/benchmarks.md, *Compiled loops*).  A process's first
+compiled call costs about 0.35 s (numba's start-up and the load of the cached
+machine code; the first call on a machine compiles them, about 6.5 s), paid by
+every worker process, so a search uses them only from :data:`MIN_DESIGN_TRACES`
+design-traces on (:func:`for_search`; the environment variable
+``SBWOPT_COMPILED`` = ``on`` or ``off`` overrides that); the library uses them
+by default.  :func:`using` runs a block with either (the tests compare the
+two).  Without numba installed the numpy loops are used.
 """
 
 from __future__ import annotations
@@ -23,11 +24,13 @@ from ..errors import UsageError
 
 __all__ = ["MIN_DESIGN_TRACES", "available", "enabled", "for_search", "using", "disabled"]
 
-#: a search of fewer design-traces keeps the numpy loops.  Measured on 2 workers
-#: (docs/benchmarks.md): 12,624 design-traces 3.8 s with numpy against 4.1 s
-#: compiled, 17,268 (the real-parts study) 6.0 s against 6.1 s, 121,208 18.1 s
-#: against 14.3 s; the loops save about 0.035 ms of the whole command per
-#: design-trace against some 0.6 s of start-up (the parent's and the workers')
+#: a search of fewer design-traces keeps the numpy loops.  Whole command on 2 workers,
+#: numpy against compiled loops (docs/benchmarks.md): 12,624 design-traces 3.8 s
+#: against 3.9 s, 15,348 (studies/real-parts-geared.yaml) 10.1 s against 9.2 s,
+#: 17,268 (studies/real-parts.yaml) 6.2 s against 5.5 s, 121,208 18.3 s against
+#: 13.1 s: the loops repay their start-up from about 14,000 design-traces.  The
+#: first compiled run on a machine also compiles them (about 6.5 s, once), so the
+#: shipped studies stay below the threshold.
 MIN_DESIGN_TRACES = 20_000
 
 #: the environment variable that overrides the search's choice: auto, on or off

@@ -20,7 +20,7 @@ where its own settle.
 
 The kernels are compiled by numba on first use and cached next to this file
 (or in numba's cache folder where that is not writable), so a process pays the
-compilation once per machine (about 1.3 s) and a load of about 0.35 s after
+compilation once per machine (about 6.5 s) and a load of about 0.35 s after
 that.
 """
 
