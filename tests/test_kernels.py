@@ -263,3 +263,27 @@ def test_compiled_search_takes_the_same_steps(case):
             assert a.multiplier == b.multiplier
         assert a.pi_nm2 == pytest.approx(b.pi_nm2, rel=1e-12, abs=1e-300)
         assert a.energy_j == pytest.approx(b.energy_j, rel=1e-9, abs=1e-15)
+
+
+def test_the_choice_holds_for_its_thread():
+    """using() in one thread leaves another thread's choice alone (a Dask worker's
+    threads may run groups of studies of different sizes at once)."""
+    import threading
+
+    seen: dict[str, bool] = {}
+    inside, done = threading.Event(), threading.Event()
+
+    def other():
+        inside.wait(5)
+        seen["other"] = compiled.enabled()
+        done.set()
+
+    t = threading.Thread(target=other)
+    t.start()
+    with compiled.disabled():
+        inside.set()
+        done.wait(5)
+        seen["here"] = compiled.enabled()
+    t.join(5)
+    assert seen == {"other": True, "here": False}
+    assert compiled.enabled()

@@ -19,6 +19,7 @@ import importlib.util
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from contextvars import ContextVar
 
 from ..errors import UsageError
 
@@ -37,7 +38,8 @@ MIN_DESIGN_TRACES = 20_000
 ENV_VAR = "SBWOPT_COMPILED"
 
 _AVAILABLE = importlib.util.find_spec("numba") is not None
-_ENABLED = _AVAILABLE
+#: the choice of :func:`using` in this context; None: the default (compiled where available)
+_CHOICE: ContextVar[bool | None] = ContextVar("sbwopt_compiled", default=None)
 
 
 def available() -> bool:
@@ -64,19 +66,23 @@ def for_search(n_design_traces: int) -> bool:
 
 
 def enabled() -> bool:
-    """Whether the compiled loops are used now."""
-    return _ENABLED
+    """Whether the compiled loops are used now (in this thread and context)."""
+    choice = _CHOICE.get()
+    return _AVAILABLE if choice is None else choice
 
 
 @contextmanager
 def using(compiled: bool) -> Iterator[None]:
-    """Run a block with the compiled loops (where numba is installed) or the numpy ones."""
-    global _ENABLED
-    before, _ENABLED = _ENABLED, bool(compiled) and _AVAILABLE
+    """Run a block with the compiled loops (where numba is installed) or the numpy ones.
+
+    The choice holds for the calling thread (a context variable), so threads of
+    one process, e.g. a Dask worker's, may each run their own.
+    """
+    token = _CHOICE.set(bool(compiled) and _AVAILABLE)
     try:
         yield
     finally:
-        _ENABLED = before
+        _CHOICE.reset(token)
 
 
 def disabled():
