@@ -473,7 +473,7 @@ class _Motors:
             np.ascontiguousarray(e_p), np.ascontiguousarray(se_p), np.ascontiguousarray(r_off),
             s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0, full, brake, w_p,
         )  # fmt: skip
-        kernels.unbounded_pass(
+        kernels.chunk_pass(
             np.ascontiguousarray(q, float), wa, np.ascontiguousarray(self.t_lo_p[rows]),
             np.ascontiguousarray(self.t_hi_p[rows]), grp, ws, model, self.n_off, self.n_one,
             (m, r, ib, d, t, key, c, sums), pi_sum, slope_sum,

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["unbounded_pass", "search_motors", "least_error_split", "metric_sums", "piece_roots"]
+__all__ = ["chunk_pass", "search_motors", "least_error_split", "metric_sums", "piece_roots"]
 
 
 def _cache_works() -> bool:
@@ -222,7 +222,7 @@ def _bounded_pair(
 
 @nb.njit(error_model="numpy", nogil=True)
 def _pass_motor(k, ke, row, qk, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out):
-    """One motor's pass (:func:`unbounded_pass`): motor row ``k`` of ``wa``, ``t_lo``,
+    """One motor's pass (:func:`chunk_pass`): motor row ``k`` of ``wa``, ``t_lo``,
     ``t_hi``, demand row ``ke``, written to row ``row`` of the outputs ``out`` (m, r,
     ib, d, t, key, c, sums); returns Σ (r − t)², Σ (r − t)²·d and how many pairs
     were solved again."""
@@ -318,7 +318,7 @@ def _pass_motor(k, ke, row, qk, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, ou
 
 
 @_jit
-def unbounded_pass(q, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out, pi_sum, slope_sum):
+def chunk_pass(q, wa, t_lo, t_hi, grp, ws, model, n_off, n_one, out, pi_sum, slope_sum):
     """One pass of the search, in place: every (motor, sample) pair solved with the
     motor unbounded, and the pairs whose motor torque then leaves its bounds
     solved again with its bounds as three regimes (``_Motors._bounded_pairs``).
@@ -700,7 +700,7 @@ def search_motors(
     magnitude, motor torque, brake current) starts the bracket's lower end.
     Writes the ends' solutions to ``lo_sol`` and ``hi_sol`` (3, len(ids), n) and
     ``state[j]`` = (lo_mu, lo_pi, hi_mu, hi_pi, iterations, 1 if a μ met the budget).
-    The other arguments are :func:`unbounded_pass`'s for the whole group (every
+    The other arguments are :func:`chunk_pass`'s for the whole group (every
     motor's row) and the piece model's (:func:`piece_roots`).
     """
     n = wa.shape[1]
