@@ -69,7 +69,7 @@ from ..metrics import METRIC_NAMES, ON_CURRENT_A, supply_energy_j
 from ..trace import Trace
 from . import compiled
 from .drivetrain import Drivetrain, design_backlash_deg, handwheel_accel_rad_s2
-from .problem import AllocationProblem, brake_signs, motor_bounds, part_demand_nm
+from .problem import AllocationProblem, brake_signs
 from .ratings import exceeds, motor_limits, rating_violations
 from .result import AllocationResult
 from .separable import (
@@ -1256,36 +1256,22 @@ def build_group(
             inertial.append((j, base))
         else:
             out[j] = AllocationProblem.build(d, trace, pi_max_nm2)
-    for j, base in inertial:
-        out[j] = _with_rotor_inertia(base, designs[j], trace)
+    if inertial:
+        accel = handwheel_accel_rad_s2(trace)  # the same α for every motor's J·α
+        while inertial:  # the designs of one base at once
+            base = inertial[0][1]
+            rows = [j for j, b in inertial if b is base]
+            inertial = [(j, b) for j, b in inertial if b is not base]
+            built = _with_rotor_inertia(base, [designs[j] for j in rows], trace, accel)
+            for j, p in zip(rows, built, strict=True):
+                out[j] = p
     if derived:
         # the interval on u = τ_e from the peak, voltage and output limits, every motor at once
-        motors = [designs[j].motor for j, _ in derived]
-        assert all(mo is not None for mo in motors), "a derived design has a motor"
-        peak = np.array([mo.peak_torque_nm for mo in motors])[:, None]  # type: ignore[union-attr]
-        n = derived[0][1].n
-        lo = np.broadcast_to(-peak, (len(motors), n)).copy()
-        hi = np.broadcast_to(peak, (len(motors), n)).copy()
-        omega = np.asarray(trace.steer_rate_rad_s, float)
-        volt = [
-            (row, mo.torque_constant_nm_per_a / mo.resistance_ohm, mo.voltage_v, ke)
-            for row, mo in enumerate(motors)
-            if mo is not None
-            and mo.voltage_v is not None
-            and (ke := mo.back_emf_constant) is not None
-        ]
-        if volt:
-            rows_v = np.array([v[0] for v in volt])
-            kr, v_v, ke_v = (np.array([v[k] for v in volt], float)[:, None] for k in (1, 2, 3))
-            back = ke_v * omega[None, :]
-            lo[rows_v] = np.maximum(lo[rows_v], kr * (-v_v + back))
-            hi[rows_v] = np.minimum(hi[rows_v], kr * (v_v + back))
+        motors: list[Motor] = [m for j, _ in derived if (m := designs[j].motor) is not None]
+        assert len(motors) == len(derived), "a derived design has a motor"
         tops = [designs[j].motor_stage.max_output_torque_nm for j, _ in derived]
-        capped = [row for row, top in enumerate(tops) if top is not None]
-        if capped:  # |u| <= T_out: the motor path has no passive torque here
-            top_c = np.array([tops[row] for row in capped], float)[:, None]
-            lo[capped] = np.maximum(lo[capped], -top_c)
-            hi[capped] = np.minimum(hi[capped], top_c)
+        omega = np.asarray(trace.steer_rate_rad_s, float)
+        lo, hi = _direct_bounds(motors, omega, tops)
         empty = lo > hi
         if empty.any():
             lo[empty] = 0.0
@@ -1300,11 +1286,9 @@ def build_group(
                 design=d,
                 t_lo=lo[row],
                 t_hi=hi[row],
-                alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
-                rms_limit_nm=mo.continuous_torque_nm,
                 motor_bounds_empty=empty[row],
                 train=train,
-                output_rms_limit_nm=d.motor_stage.continuous_output_torque_nm,
+                **_motor_fields(mo, d.motor_stage),
             )
     assert all(p is not None for p in out), "every design has its problem"
     return [p for p in out if p is not None]
@@ -1326,34 +1310,107 @@ def _simple_motor(d: Design, inertia: bool = False) -> bool:
     )
 
 
-def _with_rotor_inertia(base: AllocationProblem, d: Design, trace: Trace) -> AllocationProblem:
-    """The problem of ``d`` (:func:`_simple_motor` with ``inertia``) from ``base``, a
-    problem of the same spring, brake and brake stage without motor passive torque:
-    the arrays ``AllocationProblem.build`` computes, in its order of operations."""
-    mo, st = d.motor, d.motor_stage
-    assert mo is not None and base.train is not None, "a motor on a built brake path"
-    j = float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0))
+def _motor_fields(mo: Motor, stage) -> dict[str, float | None]:
+    """A derived problem's fields of its motor and stage: α = R/K_t², the continuous
+    torque and the stage's continuous output torque (None where not given)."""
+    return {
+        "alpha": mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
+        "rms_limit_nm": mo.continuous_torque_nm,
+        "output_rms_limit_nm": stage.continuous_output_torque_nm,
+    }
+
+
+def _direct_bounds(
+    motors: Sequence[Motor],
+    omega: np.ndarray,
+    tops: Sequence[float | None],
+    passive: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The interval on u = τ_e of motors that drive the handwheel as at N = 1 and η = 1,
+    one row each (:func:`~sbwopt.allocation.problem.motor_bounds`' operations): the
+    peak, the voltage |R·i − K_e·ω| <= V where the catalogue gives both, and the
+    stage's output limit |u + p_M| <= T_out (``tops``, None where there is none;
+    ``passive``: p_M per motor and sample, None where it is 0), N·m."""
+    k, n = len(motors), omega.shape[0]
+    peak = np.asarray([mo.peak_torque_nm for mo in motors], dtype=np.float64)[:, None]
+    lo = np.broadcast_to(-peak, (k, n)).copy()
+    hi = np.broadcast_to(peak, (k, n)).copy()
+    volt = [
+        (row, mo.torque_constant_nm_per_a / mo.resistance_ohm, mo.voltage_v, ke)
+        for row, mo in enumerate(motors)
+        if mo.voltage_v is not None and (ke := mo.back_emf_constant) is not None
+    ]
+    if volt:
+        rows_v = np.array([v[0] for v in volt])
+        kr, v_v, ke_v = (np.array([v[c] for v in volt], float)[:, None] for c in (1, 2, 3))
+        back = ke_v * omega[None, :]
+        lo[rows_v] = np.maximum(lo[rows_v], kr * (-v_v + back))
+        hi[rows_v] = np.minimum(hi[rows_v], kr * (v_v + back))
+    capped = [row for row, top in enumerate(tops) if top is not None]
+    if capped:
+        top_c = np.array([tops[row] for row in capped], float)[:, None]
+        if passive is None:  # |u| <= T_out
+            lo[capped] = np.maximum(lo[capped], -top_c)
+            hi[capped] = np.minimum(hi[capped], top_c)
+        else:
+            lo[capped] = np.maximum(lo[capped], -top_c - passive[capped])
+            hi[capped] = np.minimum(hi[capped], top_c - passive[capped])
+    return lo, hi
+
+
+def _with_rotor_inertia(
+    base: AllocationProblem, designs: Sequence[Design], trace: Trace, accel: np.ndarray
+) -> list[AllocationProblem]:
+    """The problems of ``designs`` (each :func:`_simple_motor` with ``inertia``) from
+    ``base``, a problem of the same spring, brake and brake stage without motor
+    passive torque: the arrays ``AllocationProblem.build`` computes, in its order of
+    operations, every motor at once (one row each).  ``accel``: the trace's
+    handwheel acceleration (:func:`handwheel_accel_rad_s2`)."""
+    assert base.train is not None, "motors on a built brake path"
+    motors: list[Motor] = [d.motor for d in designs if d.motor is not None]
+    assert len(motors) == len(designs), "a motor each"
+    stages = [d.motor_stage for d in designs]
+    j = np.array(
+        [float(st.reflected_inertia_kg_m2(mo.rotor_inertia_kg_m2 or 0.0))
+         for st, mo in zip(stages, motors, strict=True)]
+    )  # fmt: skip
     omega = base.train.omega
-    p_m = np.zeros(omega.shape) + j * handwheel_accel_rad_s2(trace)
-    train = replace(base.train, motor_stage=st, motor_passive_nm=p_m, motor_inertia_kg_m2=j)
-    e = part_demand_nm(d, trace, train)
+    n = omega.shape[0]
+    p_m = np.zeros((len(designs), n)) + j[:, None] * accel[None, :]  # J·α, a row each
+    # part_demand_nm: the demand less k·θ, each motor's J·α, the brake path's terms
+    d0 = designs[0]
+    theta = np.asarray(trace.steer_angle_rad, float)
+    e = np.asarray(trace.torque_nm, float) - d0.spring_rate_nm_per_rad * theta
+    moving = p_m.any(axis=1)
+    e = np.where(moving[:, None], e[None, :] - p_m, e[None, :])
+    if d0.brake is not None and base.train.brake_passive_nm.any():
+        e = e - base.train.brake_passive_nm
     s = brake_signs(omega, e)
-    lo, hi = motor_bounds(d, train, 1.0)
+    # motor_bounds at N = 1 (u = τ_e), the stage's output limit on u + J·α
+    lo, hi = _direct_bounds(motors, omega, [st.max_output_torque_nm for st in stages], p_m)
     empty = lo > hi
-    return _derive(
-        base,
-        design=d,
-        e=e,
-        s=s,
-        t_lo=np.where(empty, 0.0, lo),
-        t_hi=np.where(empty, 0.0, hi),
-        alpha=mo.resistance_ohm / mo.torque_constant_nm_per_a**2,
-        rms_limit_nm=mo.continuous_torque_nm,
-        motor_bounds_empty=empty,
-        train=train,
-        rho=1.0,
-        output_rms_limit_nm=st.continuous_output_torque_nm,
-    )
+    t_lo, t_hi = np.where(empty, 0.0, lo), np.where(empty, 0.0, hi)
+    out: list[AllocationProblem] = []
+    for row, (d, mo, st) in enumerate(zip(designs, motors, stages, strict=True)):
+        assert mo is not None
+        train = replace(
+            base.train, motor_stage=st, motor_passive_nm=p_m[row], motor_inertia_kg_m2=j[row]
+        )
+        out.append(
+            _derive(
+                base,
+                design=d,
+                e=e[row],
+                s=s[row],
+                t_lo=t_lo[row],
+                t_hi=t_hi[row],
+                motor_bounds_empty=empty[row],
+                train=train,
+                rho=1.0,
+                **_motor_fields(mo, st),
+            )
+        )
+    return out
 
 
 def _same_brake_path(a: Design, b: Design) -> bool:
