@@ -295,19 +295,24 @@ def test_group_slope_matches_finite_differences(simple_parts):
         assert got == pytest.approx(want, rel=1e-5)
 
 
+def saturating_brake(brake_id: str = "sat") -> MRBrake:
+    """A 10 Ω brake with a 0.1 N·m drag whose torque saturates at 2 N·m (1 A)."""
+    return MRBrake(
+        id=brake_id,
+        coil_resistance_ohm=10.0,
+        max_current_a=1.0,
+        curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": [0.1, 1.2, 1.8, 2.0]},
+        mass_kg=1.0,
+        cost_usd=50.0,
+    )
+
+
 def _four_motor_group(simple_parts, brake_model):
     """The spring, a linear or saturating brake (with drag), four motors of which two
     saturate at large multipliers, and a 60-sample random trace."""
     spring, brake, motor = simple_parts
     if brake_model == "saturating":
-        brake = MRBrake(
-            id="sat",
-            coil_resistance_ohm=10.0,
-            max_current_a=1.0,
-            curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": [0.1, 1.2, 1.8, 2.0]},
-            mass_kg=1.0,
-            cost_usd=50.0,
-        )
+        brake = saturating_brake()
     motors = [
         motor.model_copy(update={"id": f"m{k}", "peak_torque_nm": pk, "resistance_ohm": r})
         for k, (pk, r) in enumerate([(3.0, 0.1), (0.5, 0.2), (0.9, 0.05), (2.0, 0.4)])

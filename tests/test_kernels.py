@@ -14,12 +14,11 @@ import pytest
 from conftest import make_trace
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_batched import groups, least_error_group
+from test_batched import groups, least_error_group, saturating_brake
 
 from sbwopt.allocation import compiled
 from sbwopt.allocation.batched import _covered, _Motors, _shares_arrays, build_group
 from sbwopt.allocation.separable import least_error_rows
-from sbwopt.components import MRBrake
 from sbwopt.design import Design
 
 pytestmark = pytest.mark.skipif(not compiled.available(), reason="numba is not installed")
@@ -83,14 +82,7 @@ def test_compiled_pass_covers_every_kind_of_sample(simple_parts):
     """A group whose pass has samples at the drag, with one candidate segment and with
     several, and pairs at a motor bound: the compiled pass is the numpy pass there."""
     spring, _, motor = simple_parts
-    brake = MRBrake(
-        id="b",
-        coil_resistance_ohm=10.0,
-        max_current_a=1.0,
-        curve={"current_a": [0.0, 0.3, 0.6, 1.0], "torque_nm": [0.1, 1.2, 1.8, 2.0]},
-        mass_kg=1.0,
-        cost_usd=50.0,
-    )
+    brake = saturating_brake("b")
     weak = motor.model_copy(update={"id": "weak", "peak_torque_nm": 0.2})
     rng = np.random.default_rng(4)
     n = 400

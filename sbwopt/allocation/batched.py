@@ -350,8 +350,15 @@ class _Motors:
         per = self.p0.r_brake * ib**2 + self.alpha[idx, None] * t**2
         return per @ self.w_p
 
+    def _kernel_group(self, er) -> tuple:
+        """The pass arrays as the compiled loops take them (``grp`` of
+        :func:`~sbwopt.allocation.kernels.chunk_pass`), with the demand rows ``er``;
+        the parts that do not depend on the rows are built once per group."""
+        c = np.ascontiguousarray
+        return (c(self.e_p[er]), c(self.se_p[er]), c(self.r_off[er]), *self._kernel_arrays())
+
     def _kernel_arrays(self) -> tuple:
-        """The pass arrays as the compiled loop takes them (built once per group)."""
+        """The row-independent part of :meth:`_kernel_group` (built once per group)."""
         if self._kernel is None:
             a1 = self.n_off + self.n_one
             one = np.ascontiguousarray(np.stack(self.one)) if self.n_one else np.zeros((6, 0))
@@ -386,9 +393,6 @@ class _Motors:
                 np.ascontiguousarray(self.rss, float),
             )
             self._kernel = (
-                full,
-                brake,
-                np.ascontiguousarray(self.w_p, float),
                 np.ascontiguousarray(self.s_p, float),
                 np.ascontiguousarray(self.m_lo, float),
                 np.ascontiguousarray(np.broadcast_to(self.i_off, (self.n_off,)), float),
@@ -398,6 +402,9 @@ class _Motors:
                 multi_seg,
                 np.ascontiguousarray(self.wr.reshape(-1), float),
                 np.ascontiguousarray(self.key0, np.int64),
+                full,
+                brake,
+                np.ascontiguousarray(self.w_p, float),
             )
         return self._kernel
 
@@ -413,14 +420,8 @@ class _Motors:
         from . import kernels
 
         self.prepare()
-        full, brake, w_p, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = (
-            self._kernel_arrays()
-        )
         c = np.ascontiguousarray
-        grp = (
-            c(self.e_p), c(self.se_p), c(self.r_off), s_p, m_lo, i_off, one, one_seg, multi,
-            multi_seg, wr, key0, full, brake, w_p,
-        )  # fmt: skip
+        grp = self._kernel_group(slice(None))
         idx = np.asarray(ids, np.int64)
         k, n = idx.size, self.n
         lo_sol, hi_sol, state = np.empty((3, k, n)), np.empty((3, k, n)), np.empty((k, 6))
@@ -453,14 +454,9 @@ class _Motors:
         from . import kernels
 
         self.prepare()
-        full, brake, w_p, s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0 = (
-            self._kernel_arrays()
-        )
         q = mu / self.n
         rows = _rows(idx)
         wa = np.ascontiguousarray(self.wa[rows])
-        er = self.rows_e(rows)
-        e_p, se_p, r_off = self.e_p[er], self.se_p[er], self.r_off[er]
         shape = wa.shape
         model = model and self.piece_model
         m, r, ib, d, t = (np.empty(shape) for _ in range(5))
@@ -469,10 +465,7 @@ class _Motors:
         c = np.empty(shape if model else (1, 1))
         sums = np.zeros((shape[0], 4 * ws) if model else (1, 1))
         pi_sum, slope_sum = np.empty(shape[0]), np.empty(shape[0])
-        grp = (
-            np.ascontiguousarray(e_p), np.ascontiguousarray(se_p), np.ascontiguousarray(r_off),
-            s_p, m_lo, i_off, one, one_seg, multi, multi_seg, wr, key0, full, brake, w_p,
-        )  # fmt: skip
+        grp = self._kernel_group(self.rows_e(rows))
         kernels.chunk_pass(
             np.ascontiguousarray(q, float), wa, np.ascontiguousarray(self.t_lo_p[rows]),
             np.ascontiguousarray(self.t_hi_p[rows]), grp, ws, model, self.n_off, self.n_one,

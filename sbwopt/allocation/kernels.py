@@ -59,25 +59,13 @@ def _min(a, b):
 
 
 @nb.njit(inline="always")
-def _search_left(a, x):
-    """``np.searchsorted(a, x, side="left")``: how many entries of sorted ``a`` are < x."""
+def _searchsorted(a, x, right):
+    """``np.searchsorted(a, x, side="right" if right else "left")``: how many entries of
+    sorted ``a`` are <= x (``right``) or < x."""
     lo, hi = 0, a.size
     while lo < hi:
         mid = (lo + hi) // 2
-        if a[mid] < x:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo
-
-
-@nb.njit(inline="always")
-def _search_right(a, x):
-    """``np.searchsorted(a, x, side="right")``: how many entries of sorted ``a`` are <= x."""
-    lo, hi = 0, a.size
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if a[mid] <= x:
+        if a[mid] < x or (right and a[mid] == x):
             lo = mid + 1
         else:
             hi = mid
@@ -87,7 +75,7 @@ def _search_right(a, x):
 @nb.njit(inline="always")
 def _searchsorted_clipped(a, x):
     """``clip(searchsorted(a, x, side="left"), 0, a.size - 1)``."""
-    return min(max(_search_left(a, x), 0), a.size - 1)
+    return min(max(_searchsorted(a, x, False), 0), a.size - 1)
 
 
 @nb.njit(inline="never", error_model="numpy", nogil=True)
@@ -405,8 +393,8 @@ def least_error_split(
             else:
                 low = _max(_min(x1, x2), m_lo[i])
                 top = _max(low, _max(m_lo[i], si * tot))
-                first = min(max(_search_left(seg_hi, low), 0), n_seg - 1)
-                last = min(max(_search_right(seg_lo, top) - 1, 0), n_seg - 1)
+                first = min(max(_searchsorted(seg_hi, low, False), 0), n_seg - 1)
+                last = min(max(_searchsorted(seg_lo, top, True) - 1, 0), n_seg - 1)
                 last = max(last, first)
             best = np.inf
             bm = 0.0
